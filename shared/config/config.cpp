@@ -1,0 +1,523 @@
+#include "shared/config/config.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <set>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+namespace imp::config {
+namespace {
+
+std::string join_key(const std::string& prefix, std::string_view key) {
+  return prefix.empty() ? std::string(key) : prefix + "." + std::string(key);
+}
+
+std::string format_number(double v) {
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  std::ostringstream os;
+  os << std::setprecision(12) << v;
+  std::string s = os.str();
+  return s;
+}
+
+std::string toml_number(double v) {
+  std::string s = format_number(v);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";  // keep it a TOML float
+  return s;
+}
+
+std::string quote(std::string_view s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string describe_node(const toml::node& n) {
+  std::ostringstream os;
+  if (auto s = n.as_string()) {
+    os << quote(s->get());
+  } else {
+    n.visit([&os](auto&& v) { os << v; });
+  }
+  std::string text = os.str();
+  if (text.size() > 80) text = text.substr(0, 77) + "...";
+  return text;
+}
+
+std::string type_name(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a number";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::date: return "a date";
+    case toml::node_type::time: return "a time";
+    case toml::node_type::date_time: return "a date-time";
+    default: return "nothing";
+  }
+}
+
+std::string range_text(Range r) {
+  return "[" + format_number(r.min) + ", " + format_number(r.max) + "]";
+}
+
+std::optional<double> as_number(const toml::node& n) {
+  if (auto i = n.as_integer()) return static_cast<double>(i->get());
+  if (auto f = n.as_floating_point()) return f->get();
+  return std::nullopt;
+}
+
+struct Context {
+  std::string file;
+  std::string base_dir;
+  std::vector<Issue> issues;
+};
+
+// ---- Reader ------------------------------------------------------------------------------------
+class Reader final : public Section {
+ public:
+  Reader(const toml::table& table, std::string prefix, Context& ctx)
+      : table_(table), prefix_(std::move(prefix)), ctx_(ctx) {}
+
+  bool reading() const override { return true; }
+
+  void number(std::string_view key, double& value, Range range, std::string_view unit,
+              std::string_view) override {
+    const toml::node* n = find(key);
+    if (!n) return;
+    auto v = as_number(*n);
+    if (!v) return wrong_type(key, *n, "a number");
+    if (!check_range(key, *n, *v, range, unit)) return;
+    value = *v;
+  }
+
+  void integer(std::string_view key, std::int64_t& value, IntRange range,
+               std::string_view) override {
+    const toml::node* n = find(key);
+    if (!n) return;
+    auto i = n->as_integer();
+    if (!i) return wrong_type(key, *n, "an integer");
+    const std::int64_t v = i->get();
+    if (v < range.min || v > range.max) {
+      issue(key, describe_node(*n),
+            "out of range: expected an integer in [" + std::to_string(range.min) + ", " +
+                std::to_string(range.max) + "]");
+      return;
+    }
+    value = v;
+  }
+
+  void boolean(std::string_view key, bool& value, std::string_view) override {
+    const toml::node* n = find(key);
+    if (!n) return;
+    auto b = n->as_boolean();
+    if (!b) return wrong_type(key, *n, "a boolean (true or false)");
+    value = b->get();
+  }
+
+  void string(std::string_view key, std::string& value, std::string_view, bool is_path) override {
+    const toml::node* n = find(key);
+    if (!n) return;
+    auto s = n->as_string();
+    if (!s) return wrong_type(key, *n, "a string");
+    value = s->get();
+    if (is_path && !value.empty() && !std::filesystem::path(value).is_absolute()) {
+      value = (std::filesystem::path(ctx_.base_dir) / value).lexically_normal().string();
+    }
+  }
+
+  void choice(std::string_view key, std::string& value, std::span<const std::string_view> allowed,
+              std::string_view) override {
+    const toml::node* n = find(key);
+    if (!n) return;
+    auto s = n->as_string();
+    if (!s) return wrong_type(key, *n, "a string");
+    for (auto a : allowed) {
+      if (a == s->get()) {
+        value = s->get();
+        return;
+      }
+    }
+    std::string list;
+    for (auto a : allowed) list += (list.empty() ? "" : ", ") + quote(a);
+    issue(key, describe_node(*n), "not one of the accepted values: " + list);
+  }
+
+  void numbers(std::string_view key, std::span<double> values, Range range, std::string_view unit,
+               std::string_view) override {
+    const toml::node* n = find(key);
+    if (!n) return;
+    auto a = n->as_array();
+    if (!a) return wrong_type(key, *n, "an array of " + std::to_string(values.size()) + " numbers");
+    if (a->size() != values.size()) {
+      issue(key, describe_node(*n),
+            "expected exactly " + std::to_string(values.size()) + " numbers, found " +
+                std::to_string(a->size()));
+      return;
+    }
+    std::vector<double> tmp(values.size());
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      auto v = as_number(*a->get(i));
+      if (!v) return wrong_type(key, *n, "an array of numbers");
+      if (!check_range(key, *n, *v, range, unit)) return;
+      tmp[i] = *v;
+    }
+    std::copy(tmp.begin(), tmp.end(), values.begin());
+  }
+
+  void number_list(std::string_view key, std::vector<double>& values, std::size_t min_count,
+                   std::size_t max_count, Range range, std::string_view unit,
+                   std::string_view) override {
+    const toml::node* n = find(key);
+    if (!n) return;
+    auto a = n->as_array();
+    if (!a) return wrong_type(key, *n, "an array of numbers");
+    if (a->size() < min_count || a->size() > max_count) {
+      issue(key, describe_node(*n),
+            "expected " + std::to_string(min_count) + " to " + std::to_string(max_count) +
+                " numbers, found " + std::to_string(a->size()));
+      return;
+    }
+    std::vector<double> tmp;
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      auto v = as_number(*a->get(i));
+      if (!v) return wrong_type(key, *n, "an array of numbers");
+      if (!check_range(key, *n, *v, range, unit)) return;
+      tmp.push_back(*v);
+    }
+    values = std::move(tmp);
+  }
+
+  void table(std::string_view key, const Body& body, std::string_view) override {
+    const toml::node* n = find(key);
+    static const toml::table kEmpty;
+    const toml::table* t = &kEmpty;
+    if (n) {
+      t = n->as_table();
+      if (!t) return wrong_type(key, *n, "a table");
+    }
+    Reader child(*t, join_key(prefix_, key), ctx_);
+    body(child);
+    child.report_unknown();
+  }
+
+  void table_array(std::string_view key, std::size_t& count, std::size_t max_count,
+                   const std::function<void(std::size_t, Section&)>& entry,
+                   std::string_view) override {
+    const toml::node* n = find(key);
+    if (!n) {
+      // Absent: the defaults stand, each entry bound against an empty table.
+      static const toml::table kEmpty;
+      for (std::size_t i = 0; i < count; ++i) {
+        Reader child(kEmpty, join_key(prefix_, key) + "[" + std::to_string(i) + "]", ctx_);
+        entry(i, child);
+      }
+      return;
+    }
+    auto a = n->as_array();
+    if (!a || !a->is_array_of_tables()) return wrong_type(key, *n, "an array of tables [[...]]");
+    if (a->size() > max_count) {
+      issue(key, "", "at most " + std::to_string(max_count) + " entries allowed, found " +
+                         std::to_string(a->size()));
+      return;
+    }
+    count = a->size();
+    for (std::size_t i = 0; i < a->size(); ++i) {
+      Reader child(*a->get(i)->as_table(), join_key(prefix_, key) + "[" + std::to_string(i) + "]",
+                   ctx_);
+      entry(i, child);
+      child.report_unknown();
+    }
+  }
+
+  void fail(std::string_view key, std::string_view message) override {
+    const toml::node* n = table_.get(key);
+    issue(key, n ? describe_node(*n) : "", std::string(message));
+  }
+
+  void report_unknown() {
+    for (auto&& [k, v] : table_) {
+      if (!seen_.count(std::string(k.str()))) {
+        issue(k.str(), describe_node(v), "unknown key");
+      }
+    }
+  }
+
+ private:
+  const toml::node* find(std::string_view key) {
+    seen_.insert(std::string(key));
+    return table_.get(key);
+  }
+
+  void wrong_type(std::string_view key, const toml::node& n, const std::string& expected) {
+    issue(key, describe_node(n), "wrong type: found " + type_name(n) + ", expected " + expected);
+  }
+
+  bool check_range(std::string_view key, const toml::node& n, double v, Range range,
+                   std::string_view unit) {
+    if (!std::isfinite(v) || v < range.min || v > range.max) {
+      std::string u = unit.empty() ? "" : " " + std::string(unit);
+      issue(key, describe_node(n), "out of range: expected a finite value in " +
+                                       range_text(range) + u);
+      return false;
+    }
+    return true;
+  }
+
+  void issue(std::string_view key, std::string value, std::string message) {
+    const toml::node* n = table_.get(key);
+    if (n && n->source().begin.line > 0) {
+      message += " (line " + std::to_string(n->source().begin.line) + ")";
+    }
+    ctx_.issues.push_back({ctx_.file, join_key(prefix_, key), std::move(value), std::move(message)});
+  }
+
+  const toml::table& table_;
+  std::string prefix_;
+  Context& ctx_;
+  std::set<std::string> seen_;
+};
+
+void bind_table(const toml::table& root, Context& ctx, const Body& bind) {
+  Reader reader(root, "", ctx);
+  bind(reader);
+  reader.report_unknown();
+  if (!ctx.issues.empty()) throw ConfigError(std::move(ctx.issues));
+}
+
+// ---- Writer ------------------------------------------------------------------------------------
+class Writer final : public Section {
+ public:
+  explicit Writer(std::string header) : header_(std::move(header)) {}
+
+  void number(std::string_view key, double& value, Range, std::string_view unit,
+              std::string_view doc) override {
+    line(key, toml_number(value), doc, unit);
+  }
+  void integer(std::string_view key, std::int64_t& value, IntRange, std::string_view doc) override {
+    line(key, std::to_string(value), doc, "");
+  }
+  void boolean(std::string_view key, bool& value, std::string_view doc) override {
+    line(key, value ? "true" : "false", doc, "");
+  }
+  void string(std::string_view key, std::string& value, std::string_view doc, bool) override {
+    line(key, quote(value), doc, "");
+  }
+  void choice(std::string_view key, std::string& value, std::span<const std::string_view> allowed,
+              std::string_view doc) override {
+    std::string d(doc);
+    d += " (one of:";
+    for (auto a : allowed) d += " " + std::string(a);
+    d += ")";
+    line(key, quote(value), d, "");
+  }
+  void numbers(std::string_view key, std::span<double> values, Range, std::string_view unit,
+               std::string_view doc) override {
+    std::string s = "[";
+    for (std::size_t i = 0; i < values.size(); ++i) s += (i ? ", " : "") + toml_number(values[i]);
+    line(key, s + "]", doc, unit);
+  }
+  void number_list(std::string_view key, std::vector<double>& values, std::size_t, std::size_t,
+                   Range, std::string_view unit, std::string_view doc) override {
+    std::span<double> s(values);
+    numbers(key, s, {}, unit, doc);
+  }
+  void table(std::string_view key, const Body& body, std::string_view doc) override {
+    Writer child(join_key(header_, key));
+    body(child);
+    children_ += "\n# " + std::string(doc) + "\n[" + child.header_ + "]\n" + child.text();
+  }
+  void table_array(std::string_view key, std::size_t& count, std::size_t,
+                   const std::function<void(std::size_t, Section&)>& entry,
+                   std::string_view doc) override {
+    for (std::size_t i = 0; i < count; ++i) {
+      Writer child(join_key(header_, key));
+      entry(i, child);
+      children_ += "\n# " + std::string(doc) + "\n[[" + child.header_ + "]]\n" + child.text();
+    }
+  }
+  void fail(std::string_view, std::string_view) override {}
+
+  std::string text() const { return body_ + children_; }
+
+ private:
+  void line(std::string_view key, const std::string& value, std::string_view doc,
+            std::string_view unit) {
+    body_ += std::string(key) + " = " + value;
+    if (!doc.empty() || !unit.empty()) {
+      body_ += "  # " + std::string(doc);
+      if (!unit.empty()) body_ += " [" + std::string(unit) + "]";
+    }
+    body_ += "\n";
+  }
+
+  std::string header_;
+  std::string body_;
+  std::string children_;
+};
+
+// ---- Documenter --------------------------------------------------------------------------------
+class Documenter final : public Section {
+ public:
+  explicit Documenter(std::string prefix, std::string doc = {})
+      : prefix_(std::move(prefix)), doc_(std::move(doc)) {}
+
+  void number(std::string_view key, double& value, Range range, std::string_view unit,
+              std::string_view doc) override {
+    row(key, "number", format_number(value), range_text(range), unit, doc);
+  }
+  void integer(std::string_view key, std::int64_t& value, IntRange range,
+               std::string_view doc) override {
+    row(key, "integer", std::to_string(value),
+        "[" + (range.min == std::numeric_limits<std::int64_t>::min() ? std::string("-inf")
+                                                                      : std::to_string(range.min)) +
+            ", " +
+            (range.max == std::numeric_limits<std::int64_t>::max() ? std::string("inf")
+                                                                    : std::to_string(range.max)) +
+            "]",
+        "", doc);
+  }
+  void boolean(std::string_view key, bool& value, std::string_view doc) override {
+    row(key, "boolean", value ? "true" : "false", "", "", doc);
+  }
+  void string(std::string_view key, std::string& value, std::string_view doc,
+              bool is_path) override {
+    row(key, is_path ? "path" : "string", value.empty() ? "\"\"" : quote(value), "", "", doc);
+  }
+  void choice(std::string_view key, std::string& value, std::span<const std::string_view> allowed,
+              std::string_view doc) override {
+    std::string list;
+    for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string("`") + std::string(a) + "`";
+    row(key, "choice", quote(value), list, "", doc);
+  }
+  void numbers(std::string_view key, std::span<double> values, Range range, std::string_view unit,
+               std::string_view doc) override {
+    std::string s = "[";
+    for (std::size_t i = 0; i < values.size(); ++i) s += (i ? ", " : "") + format_number(values[i]);
+    row(key, std::to_string(values.size()) + " numbers", s + "]", range_text(range), unit, doc);
+  }
+  void number_list(std::string_view key, std::vector<double>& values, std::size_t min_count,
+                   std::size_t max_count, Range range, std::string_view unit,
+                   std::string_view doc) override {
+    std::string s = "[";
+    for (std::size_t i = 0; i < values.size(); ++i) s += (i ? ", " : "") + format_number(values[i]);
+    row(key, std::to_string(min_count) + "–" + std::to_string(max_count) + " numbers", s + "]",
+        range_text(range), unit, doc);
+  }
+  void table(std::string_view key, const Body& body, std::string_view doc) override {
+    Documenter child(join_key(prefix_, key), std::string(doc));
+    body(child);
+    children_ += child.text("[" + child.prefix_ + "]");
+  }
+  void table_array(std::string_view key, std::size_t& count, std::size_t max_count,
+                   const std::function<void(std::size_t, Section&)>& entry,
+                   std::string_view doc) override {
+    Documenter child(join_key(prefix_, key),
+                     std::string(doc) + " Up to " + std::to_string(max_count) +
+                         " entries; the default has " + std::to_string(count) + ".");
+    if (count > 0) entry(0, child);
+    children_ += child.text("[[" + child.prefix_ + "]]");
+  }
+  void fail(std::string_view, std::string_view) override {}
+
+  std::string text(const std::string& title) const {
+    std::string out;
+    if (!rows_.empty() || !title.empty()) {
+      out += "\n### `" + title + "`\n\n";
+      if (!doc_.empty()) out += doc_ + "\n\n";
+      if (!rows_.empty()) {
+        out += "| key | type | default | accepted | unit | meaning |\n";
+        out += "|---|---|---|---|---|---|\n";
+        out += rows_;
+      }
+    }
+    return out + children_;
+  }
+
+ private:
+  void row(std::string_view key, const std::string& type, const std::string& def,
+           const std::string& accepted, std::string_view unit, std::string_view doc) {
+    rows_ += "| `" + std::string(key) + "` | " + type + " | `" + def + "` | " + accepted + " | " +
+             std::string(unit) + " | " + std::string(doc) + " |\n";
+  }
+
+  std::string prefix_;
+  std::string doc_;
+  std::string rows_;
+  std::string children_;
+};
+
+}  // namespace
+
+std::string Issue::to_string() const {
+  std::string s = file + ": " + key;
+  if (!value.empty()) s += " = " + value;
+  return s + ": " + message;
+}
+
+static std::string join_issues(const std::vector<Issue>& issues) {
+  std::string s;
+  for (const auto& i : issues) s += (s.empty() ? "" : "\n") + i.to_string();
+  return s;
+}
+
+ConfigError::ConfigError(std::vector<Issue> issues)
+    : std::runtime_error(join_issues(issues)), issues_(std::move(issues)) {}
+
+void load_file(const std::string& file, const Body& bind) {
+  Context ctx{file, std::filesystem::path(file).parent_path().string(), {}};
+  if (ctx.base_dir.empty()) ctx.base_dir = ".";
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw ConfigError({{file, "", "", "cannot open the file for reading"}});
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  toml::table root;
+  try {
+    root = toml::parse(text, file);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError({{file, "", "",
+                        "syntax error at line " + std::to_string(e.source().begin.line) +
+                            ", column " + std::to_string(e.source().begin.column) + ": " +
+                            std::string(e.description())}});
+  }
+  bind_table(root, ctx, bind);
+}
+
+void load_string(std::string_view text, std::string_view name, const Body& bind,
+                 const std::string& base_dir) {
+  Context ctx{std::string(name), base_dir, {}};
+  toml::table root;
+  try {
+    root = toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError({{ctx.file, "", "",
+                        "syntax error at line " + std::to_string(e.source().begin.line) +
+                            ", column " + std::to_string(e.source().begin.column) + ": " +
+                            std::string(e.description())}});
+  }
+  bind_table(root, ctx, bind);
+}
+
+std::string to_toml(const Body& bind) {
+  Writer w("");
+  bind(w);
+  return w.text();
+}
+
+std::string to_markdown(const Body& bind) {
+  Documenter d("");
+  bind(d);
+  return d.text("");
+}
+
+}  // namespace imp::config

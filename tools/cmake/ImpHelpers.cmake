@@ -1,0 +1,90 @@
+# Helpers every part's CMakeLists.txt uses, so that warnings, include roots and test labels are
+# the same everywhere.
+#
+#   imp_library(<name> [SOURCES ...] [DEPS ...] [PRIVATE_DEPS ...])
+#   imp_executable(<name> SOURCES ... [DEPS ...])
+#   imp_test(<name> SOURCES ... [DEPS ...] [LABELS unit|fixed_memory|integration|tsan|...]
+#            [TIMEOUT seconds] [ARGS ...])
+#   imp_benchmark(<name> SOURCES ... [DEPS ...])
+#   imp_add_subdirectories()  — adds every immediate subdirectory holding a CMakeLists.txt
+#
+# Include paths are rooted at the repository: #include "shared/geometry/mesh_model.hpp".
+
+set(IMP_WARNING_FLAGS
+    -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wnon-virtual-dtor -Woverloaded-virtual
+    -Wcast-align -Wimplicit-fallthrough -Wmissing-declarations)
+if(IMP_WERROR)
+  list(APPEND IMP_WARNING_FLAGS -Werror)
+endif()
+
+function(imp_warnings target)
+  target_compile_options(${target} PRIVATE ${IMP_WARNING_FLAGS})
+endfunction()
+
+function(imp_library name)
+  cmake_parse_arguments(A "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  if(A_SOURCES)
+    add_library(${name} STATIC ${A_SOURCES})
+    target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
+    target_link_libraries(${name} PUBLIC ${A_DEPS} PRIVATE ${A_PRIVATE_DEPS})
+    imp_warnings(${name})
+  else()
+    add_library(${name} INTERFACE)
+    target_include_directories(${name} INTERFACE ${PROJECT_SOURCE_DIR}
+                                                 ${PROJECT_BINARY_DIR}/generated)
+    target_link_libraries(${name} INTERFACE ${A_DEPS})
+  endif()
+endfunction()
+
+function(imp_executable name)
+  cmake_parse_arguments(A "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${A_SOURCES})
+  target_link_libraries(${name} PRIVATE ${A_DEPS})
+  imp_warnings(${name})
+endfunction()
+
+function(imp_test name)
+  cmake_parse_arguments(A "NO_MAIN" "TIMEOUT" "SOURCES;DEPS;LABELS;ARGS" ${ARGN})
+  add_executable(${name} ${A_SOURCES})
+  if(A_NO_MAIN)
+    target_link_libraries(${name} PRIVATE ${A_DEPS} GTest::gtest GTest::gmock)
+  else()
+    target_link_libraries(${name} PRIVATE ${A_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
+  endif()
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  imp_warnings(${name})
+  add_test(NAME ${name} COMMAND ${name} ${A_ARGS})
+  if(NOT A_LABELS)
+    set(A_LABELS unit)
+  endif()
+  if(NOT A_TIMEOUT)
+    set(A_TIMEOUT 300)
+  endif()
+  set_tests_properties(${name} PROPERTIES LABELS "${A_LABELS}" TIMEOUT ${A_TIMEOUT}
+                       ENVIRONMENT "IMP_SOURCE_DIR=${PROJECT_SOURCE_DIR};CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/protocol/dds/cyclonedds-loopback.xml")
+endfunction()
+
+function(imp_benchmark name)
+  cmake_parse_arguments(A "" "" "SOURCES;DEPS" ${ARGN})
+  if(NOT IMP_BUILD_BENCHMARKS)
+    return()
+  endif()
+  add_executable(${name} ${A_SOURCES})
+  target_link_libraries(${name} PRIVATE ${A_DEPS} benchmark::benchmark)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  imp_warnings(${name})
+endfunction()
+
+# Adds every immediate subdirectory of the current source directory that has a CMakeLists.txt,
+# in sorted order, so that a new stage needs no edit of its parent.
+macro(imp_add_subdirectories)
+  file(GLOB _imp_children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
+       ${CMAKE_CURRENT_SOURCE_DIR}/*)
+  list(SORT _imp_children)
+  foreach(_imp_child ${_imp_children})
+    if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${_imp_child}
+       AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${_imp_child}/CMakeLists.txt)
+      add_subdirectory(${_imp_child})
+    endif()
+  endforeach()
+endmacro()

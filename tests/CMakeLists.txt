@@ -1,4 +1,5 @@
 # Tests mirror the source tree: tests/<part>/<stage>/ holds the tests of <part>/<stage>/.
+add_subdirectory(support)
 add_subdirectory(protocol)
 add_subdirectory(shared)
 add_subdirectory(target)

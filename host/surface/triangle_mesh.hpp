@@ -10,8 +10,8 @@
 namespace imp::host {
 
 struct TriangleMesh {
-  std::vector<Eigen::Vector3d> vertices;       ///< [m]
-  std::vector<std::array<int, 3>> triangles;   ///< counter-clockwise seen from outside
+  std::vector<Eigen::Vector3d> vertices;      ///< [m]
+  std::vector<std::array<int, 3>> triangles;  ///< counter-clockwise seen from outside
 };
 
 }  // namespace imp::host

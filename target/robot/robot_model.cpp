@@ -97,9 +97,9 @@ class Context {
 
   bool fail(const tinyxml2::XMLElement* element, const std::string& message) {
     if (!error_.empty()) return false;
-    error_ = source_ + ":";
+    error_ = source_;
     if (element != nullptr) {
-      error_ += std::to_string(element->GetLineNum()) + ": <" + element->Name();
+      error_ += ":" + std::to_string(element->GetLineNum()) + ": <" + element->Name();
       if (const char* name = element->Attribute("name")) {
         error_ += std::string(" name=\"") + name + "\"";
       }

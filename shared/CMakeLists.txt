@@ -1,1 +1,2 @@
+# Code compiled by both host and target.
 imp_add_subdirectories()

@@ -17,6 +17,7 @@
 #include <string_view>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "protocol/capacities.hpp"
 
@@ -96,8 +97,7 @@ struct Validation {
 inline constexpr double kMinRelativeArea = 1e-6;
 
 /// Checks counts, indices, manifoldness, finiteness and SCS non-degeneracy/orientation.
-/// Allocation-free; O(triangles) with a fixed-size scratch on the stack of the caller's thread
-/// (about 100 KiB: call it off the real-time thread).
+/// Configuration time: allocates O(triangles) scratch, so call it off the real-time thread.
 [[nodiscard]] Validation validate_topology(const PatchTopology& topology);
 
 /// Checks a state against its (already validated) topology: counts, finiteness, unit normals,

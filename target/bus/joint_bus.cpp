@@ -74,10 +74,12 @@ void bind(config::Section& s, mit::ActuatorScaling& sc) {
   s.number("p_max", sc.p_max_rad, {}, "rad", "position of count 65535 (firmware P_MAX)");
   s.number("v_min", sc.v_min_rad_s, {}, "rad/s", "velocity of count 0 (firmware V_MIN)");
   s.number("v_max", sc.v_max_rad_s, {}, "rad/s", "velocity of count 4095 (firmware V_MAX)");
-  s.number("kp_min", sc.kp_min_nm_rad, {0.0, 0.0}, "Nm/rad", "position gain of count 0 (0)");
+  s.number("kp_min", sc.kp_min_nm_rad, {0.0, 0.0}, "Nm/rad",
+           "position gain of count 0 (must be 0)");
   s.number("kp_max", sc.kp_max_nm_rad, {0.0, 1e6}, "Nm/rad",
            "position gain of count 4095 (firmware KP_MAX)");
-  s.number("kd_min", sc.kd_min_nm_s_rad, {0.0, 0.0}, "Nm.s/rad", "damping gain of count 0 (0)");
+  s.number("kd_min", sc.kd_min_nm_s_rad, {0.0, 0.0}, "Nm.s/rad",
+           "damping gain of count 0 (must be 0)");
   s.number("kd_max", sc.kd_max_nm_s_rad, {0.0, 1e4}, "Nm.s/rad",
            "damping gain of count 4095 (firmware KD_MAX)");
   s.number("t_min", sc.t_min_nm, {}, "Nm", "torque of count 0 (firmware T_MIN)");
@@ -95,7 +97,7 @@ void bind(config::Section& s, ActuatorConfig& a) {
   s.number("position_offset", a.position_offset_rad, {-100.0, 100.0}, "rad",
            "joint position at motor position 0");
   s.number("torque_limit", a.torque_limit_nm, {0.0, 1e4}, "Nm",
-           "|torque| commanded is clamped to this (joint side)");
+           "the commanded torque magnitude is clamped to this (joint side)");
   s.table(
       "scaling", [&](config::Section& t) { bind(t, a.scaling); },
       "field ranges of the actuator firmware (motor side)");

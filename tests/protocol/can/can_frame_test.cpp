@@ -22,7 +22,7 @@ TEST(CanFrame, HasTheSixteenByteLayoutOfLinuxCanFrame) {
   EXPECT_EQ(bytes[5], 0);
   EXPECT_EQ(bytes[6], 0);
   EXPECT_EQ(bytes[7], 9);
-  for (int i = 0; i < 8; ++i)
+  for (std::size_t i = 0; i < 8; ++i)
     EXPECT_EQ(bytes[8 + i], 0xA0 + i) << i;
 }
 

@@ -145,6 +145,25 @@ TEST(JointBusConfig, RejectsBadFilesWithTheKeyAndValue) {
   EXPECT_NE(load_error("[[actuator]]\nspeed = 3\n").find("unknown key"), std::string::npos);
 }
 
+TEST(JointBusConfig, WritingAndReadingBackGivesTheSameConfiguration) {
+  JointBusConfig c = three_joints();
+  c.max_frames_per_poll = 17;
+  c.actuators[1].scaling.v_max_rad_s = 45.0;
+  const std::string text = config::to_toml([&](config::Section& s) { bind(s, c); });
+  const JointBusConfig back = load(text);
+  EXPECT_EQ(back.joint_count, 3u);
+  EXPECT_EQ(back.max_frames_per_poll, 17);
+  for (std::size_t j = 0; j < 3; ++j) {
+    EXPECT_EQ(back.actuators[j].id, c.actuators[j].id) << j;
+    EXPECT_EQ(back.actuators[j].reply_can_id, c.actuators[j].reply_can_id) << j;
+    EXPECT_EQ(back.actuators[j].direction, c.actuators[j].direction) << j;
+    EXPECT_EQ(back.actuators[j].position_offset_rad, c.actuators[j].position_offset_rad) << j;
+    EXPECT_EQ(back.actuators[j].torque_limit_nm, c.actuators[j].torque_limit_nm) << j;
+    EXPECT_EQ(back.actuators[j].scaling.t_min_nm, c.actuators[j].scaling.t_min_nm) << j;
+    EXPECT_EQ(back.actuators[j].scaling.v_max_rad_s, c.actuators[j].scaling.v_max_rad_s) << j;
+  }
+}
+
 TEST(JointBus, TorquesArriveAsPureTorqueFramesWithDirectionApplied) {
   Rig rig;
   const std::array<double, 3> tau{1.5, 0.75, -1.25};

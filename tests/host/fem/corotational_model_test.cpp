@@ -1,0 +1,134 @@
+#include "host/fem/corotational_model.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include "host/fem/static_solver.hpp"
+#include "host/mesh/hemisphere_mesher.hpp"
+#include "host/mesh/mesh_files.hpp"
+#include "host/mesh/surface_extraction.hpp"
+
+namespace imp::host::fem {
+namespace {
+
+TetMesh small_hemisphere() {
+  HemisphereSpec spec;
+  spec.centre_m = {0.26, 0.025, 0.08};
+  spec.radius_m = 0.10;
+  spec.edge_length_m = 0.035;  // 5 layers: 500 tets, with interior nodes
+  return mesh_solid_hemisphere(spec);
+}
+
+/// Prescribes u = A X + c on every surface node and checks that the interior follows exactly.
+void expect_patch_test_passes(const TetMesh& mesh, const char* name) {
+  CorotationalModel model(mesh, {.young_modulus_pa = 1e5, .poisson_ratio = 0.3,
+                                 .density_kg_m3 = 1000.0});
+  const SurfaceMesh surface = extract_surface(mesh);
+  Mat3 a;
+  a << 0.010, -0.004, 0.002,  //
+      0.003, -0.006, 0.005,   //
+      -0.002, 0.007, 0.008;
+  const Vec3 c(1e-3, -2e-3, 5e-4);
+  StaticProblem problem;
+  problem.force_n.assign(mesh.node_count(), Vec3::Zero());
+  problem.free_directions.assign(mesh.node_count(), Mat3::Identity());
+  problem.imposed_displacement_m.resize(mesh.node_count());
+  std::size_t interior = 0;
+  for (std::size_t i = 0; i < mesh.node_count(); ++i) {
+    problem.imposed_displacement_m[i] = a * mesh.nodes[i] + c;
+    if (surface.node_to_vertex[i] >= 0) {
+      problem.free_directions[i].setZero();
+    } else {
+      ++interior;
+    }
+  }
+  ASSERT_GT(interior, 3u) << name;
+  const StaticSolution s =
+      solve_linear_static(model, problem, {.max_iterations = 5000, .relative_tolerance = 1e-15});
+  double worst = 0.0;
+  double scale = 0.0;
+  for (std::size_t i = 0; i < mesh.node_count(); ++i) {
+    const Vec3 exact = a * mesh.nodes[i] + c;
+    worst = std::max(worst, (s.displacement_m[i] - exact).norm());
+    scale = std::max(scale, exact.norm());
+  }
+  EXPECT_LT(worst / scale, 1e-9) << name << ": worst " << worst << " m of " << scale
+                                 << " m after " << s.cg.iterations << " CG iterations";
+}
+
+TEST(CorotationalModel, PatchTestUniformStrainIsReproducedOnTheHemisphere) {
+  expect_patch_test_passes(small_hemisphere(), "hemisphere");
+}
+
+TEST(CorotationalModel, PatchTestUniformStrainIsReproducedOnATetgenCube) {
+  expect_patch_test_passes(load_tetgen(std::string(IMP_MESH_FIXTURES) + "/cube_tetgen"),
+                           "tetgen cube");
+}
+
+/// Largest nodal force [N] at positions x = Q X + t after updating the rotations.
+double rigid_motion_force(CorotationalModel& model, const Eigen::AngleAxisd& q, bool corotate) {
+  const Vec3 t(0.03, -0.2, 0.1);
+  std::vector<Vec3> x(model.node_count());
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = q * model.rest_positions()[i] + t;
+  model.reset_rotations();
+  if (corotate) (void)model.update_rotations(x, 200, 1e-14);
+  std::vector<Vec3> f(model.node_count(), Vec3::Zero());
+  model.add_forces(x, f);
+  double worst = 0.0;
+  for (const auto& v : f) worst = std::max(worst, v.norm());
+  return worst;
+}
+
+TEST(CorotationalModel, RigidlyRotatedMeshFeelsNoElasticForceAtAnyAngle) {
+  CorotationalModel model(small_hemisphere(), {.young_modulus_pa = 1e5});
+  // Reference: a 1 % stretch along x.
+  std::vector<Vec3> x(model.node_count());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    x[i] = model.rest_positions()[i];
+    x[i].x() *= 1.01;
+  }
+  std::vector<Vec3> f(model.node_count(), Vec3::Zero());
+  model.add_forces(x, f);
+  double stretch = 0.0;
+  for (const auto& v : f) stretch = std::max(stretch, v.norm());
+  ASSERT_GT(stretch, 1e-3);
+  const Vec3 axis = Vec3(1.0, -2.0, 0.5).normalized();
+  for (double deg : {5.0, 45.0, 90.0, 135.0, 175.0}) {
+    const Eigen::AngleAxisd q(deg * M_PI / 180.0, axis);
+    EXPECT_LT(rigid_motion_force(model, q, true), 1e-9 * stretch) << deg << " deg";
+    // Plain linear elasticity (R = I) is not rotation invariant: the same motion is loaded.
+    EXPECT_GT(rigid_motion_force(model, q, false), 0.1 * stretch) << deg << " deg";
+  }
+}
+
+TEST(CorotationalModel, RotationsConvergeFromTheIdentityForLargeAngles) {
+  CorotationalModel model(small_hemisphere(), {});
+  const Eigen::AngleAxisd q(170.0 * M_PI / 180.0, Vec3(0.0, 0.6, 0.8));
+  std::vector<Vec3> x(model.node_count());
+  for (std::size_t i = 0; i < x.size(); ++i) x[i] = q * model.rest_positions()[i];
+  const double remaining = model.update_rotations(x, 200, 1e-14);
+  EXPECT_LT(remaining, 1e-12);
+  for (const Mat3& r : model.rotations()) EXPECT_LT((r - q.toRotationMatrix()).norm(), 1e-10);
+}
+
+TEST(CorotationalModel, LumpedMassAddsUpToTheMeshMass) {
+  const TetMesh mesh = small_hemisphere();
+  CorotationalModel model(mesh, {.density_kg_m3 = 1100.0});
+  double total = 0.0;
+  for (double m : model.lumped_mass_kg()) total += m;
+  EXPECT_NEAR(total, 1100.0 * measure_quality(mesh).total_volume_m3, 1e-12);
+}
+
+TEST(CorotationalModel, RejectsBadMaterialAndIsolatedNodes) {
+  const TetMesh mesh = small_hemisphere();
+  EXPECT_THROW(CorotationalModel(mesh, {.poisson_ratio = 0.5}), std::invalid_argument);
+  EXPECT_THROW(CorotationalModel(mesh, {.young_modulus_pa = -1.0}), std::invalid_argument);
+  TetMesh isolated = mesh;
+  isolated.nodes.push_back({1, 1, 1});
+  isolated.fixed.push_back(0);
+  EXPECT_THROW(CorotationalModel(isolated, {}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace imp::host::fem

@@ -1,0 +1,10 @@
+# A ray-cast synthetic RGB-D scene (balloon, table, occluding arm) shared by the perception tests.
+add_library(imp_test_synthetic_scene STATIC synthetic_scene.cpp)
+target_include_directories(imp_test_synthetic_scene PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(imp_test_synthetic_scene PUBLIC imp_host_camera Eigen3::Eigen)
+imp_warnings(imp_test_synthetic_scene)
+
+imp_test(segmenter_test SOURCES segmenter_test.cpp
+         DEPS imp_segmentation imp_test_synthetic_scene)
+imp_benchmark(segmenter_bench SOURCES segmenter_bench.cpp
+              DEPS imp_segmentation imp_test_synthetic_scene opencv_core opencv_imgproc)

@@ -1,0 +1,15 @@
+# Tests of target/control: the stiffness law, its fixed-memory proof and its benchmark.
+imp_test(stiffness_law_test SOURCES stiffness_law_test.cpp DEPS imp_control)
+target_compile_definitions(stiffness_law_test PRIVATE IMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+if(NOT IMP_SANITIZE AND NOT IMP_TSAN)
+  imp_test(stiffness_fixed_memory_test SOURCES stiffness_fixed_memory_test.cpp
+           DEPS imp_control imp_test_alloc_guard LABELS fixed_memory)
+  target_compile_definitions(stiffness_fixed_memory_test
+                             PRIVATE IMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
+
+imp_benchmark(target_control_bench SOURCES target_control_bench.cpp DEPS imp_control)
+if(TARGET target_control_bench)
+  target_compile_definitions(target_control_bench PRIVATE IMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

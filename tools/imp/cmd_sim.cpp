@@ -1,0 +1,199 @@
+// `imp sim`: the simulator as a process of its own — the MuJoCo arm, the breathing balloon, the
+// RGB-D camera and the actuator emulation on a Unix-socket CAN bus — in real time against the
+// wall clock, or stepped on a virtual clock as fast as the CPU allows.
+#include <signal.h>
+
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+#include "tools/imp/command.hpp"
+#include "tools/sim/gravity_hold.hpp"
+#include "tools/sim/realtime.hpp"
+#include "tools/sim/scenario.hpp"
+#include "tools/sim/simulation.hpp"
+
+namespace imp::cli {
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+constexpr const char* kHelp =
+    "usage: imp sim --scenario FILE [options]\n"
+    "\n"
+    "Runs the simulated world: the arm of the scenario's URDF in MuJoCo, the breathing balloon\n"
+    "with its contact force, the RGB-D camera and, with --can-socket, the emulated MIT-protocol\n"
+    "actuators that a controller process (imp-target) drives over a Unix-socket CAN bus.\n"
+    "Real time by default: physics at the scenario's step against the wall clock, camera frames\n"
+    "rendered on a second thread at the camera rate. Stops after the run length, on SIGINT or\n"
+    "SIGTERM, or when the controller disconnects; prints a progress line every second.\n"
+    "\n"
+    "options:\n"
+    "  --scenario FILE      scenario TOML (tools/scenarios/*.toml; reference: docs/scenarios.md)\n"
+    "  --can-socket PATH    listen on this Unix socket for the controller and emulate the\n"
+    "                       actuators behind it; the run starts when the controller connects\n"
+    "                       (without it the joints get no actuator torque)\n"
+    "  --connect-timeout S  give up if no controller connects within S seconds (default: wait)\n"
+    "  --seconds N          run length in simulated seconds (default: the scenario's\n"
+    "                       run.duration_s; 0: until stopped)\n"
+    "  --log DIR            write the ground-truth log to DIR (layout: docs/ground-truth.md)\n"
+    "  --frame-images N     with --log: also save every N-th camera frame as PGM/PPM images\n"
+    "  --hold               add gravity compensation g(q) to the joint torques (the arm stays\n"
+    "                       where it starts when no controller drives it)\n"
+    "  --no-render          physics and actuators only, no camera frames\n"
+    "  --stepped            run on a virtual clock as fast as possible (deterministic; no\n"
+    "                       socket: with --can-socket it is an error)\n"
+    "  --quiet              no progress lines\n"
+    "  --print-scenario     print the scenario as TOML (every key) and exit\n"
+    "  -h, --help           this text\n";
+
+double parse_number(const char* option, const char* text) {
+  char* end = nullptr;
+  const double v = std::strtod(text, &end);
+  if (end == text || *end != '\0' || !(v >= 0.0) || v > 1e9) {
+    throw std::invalid_argument(std::string(option) + ": '" + text +
+                                "' is not a non-negative number");
+  }
+  return v;
+}
+
+int run_sim(int argc, char** argv) {
+  std::string scenario_file;
+  sim::RealtimeOptions rt;
+  bool stepped = false;
+  bool quiet = false;
+  bool print_scenario = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](const char* name) -> const char* {
+      if (i + 1 >= argc) throw std::invalid_argument(std::string(name) + " needs a value");
+      return argv[++i];
+    };
+    if (a == "-h" || a == "--help") {
+      std::fputs(kHelp, stdout);
+      return 0;
+    } else if (a == "--scenario") {
+      scenario_file = value("--scenario");
+    } else if (a == "--can-socket") {
+      rt.can_socket = value("--can-socket");
+    } else if (a == "--connect-timeout") {
+      rt.connect_timeout_s = parse_number("--connect-timeout", value("--connect-timeout"));
+    } else if (a == "--seconds") {
+      rt.seconds = parse_number("--seconds", value("--seconds"));
+    } else if (a == "--log") {
+      rt.log_dir = value("--log");
+    } else if (a == "--frame-images") {
+      const double n = parse_number("--frame-images", value("--frame-images"));
+      if (n != static_cast<double>(static_cast<std::int64_t>(n))) {
+        throw std::invalid_argument("--frame-images: expected a whole number");
+      }
+      rt.frame_images_every = static_cast<std::int64_t>(n);
+    } else if (a == "--hold") {
+      rt.hold = true;
+    } else if (a == "--no-render") {
+      rt.render = false;
+    } else if (a == "--stepped") {
+      stepped = true;
+    } else if (a == "--quiet") {
+      quiet = true;
+    } else if (a == "--print-scenario") {
+      print_scenario = true;
+    } else {
+      throw std::invalid_argument("unknown option '" + a + "' (imp sim --help lists them)");
+    }
+  }
+  if (scenario_file.empty()) throw std::invalid_argument("--scenario FILE is required");
+  if (rt.frame_images_every > 0 && rt.log_dir.empty()) {
+    throw std::invalid_argument("--frame-images needs --log DIR");
+  }
+  if (stepped && !rt.can_socket.empty()) {
+    throw std::invalid_argument("--stepped runs in one process: it cannot serve --can-socket");
+  }
+  const sim::Scenario scenario = sim::load_scenario(scenario_file);
+  if (print_scenario) {
+    std::fputs(sim::to_toml(scenario).c_str(), stdout);
+    return 0;
+  }
+
+  struct sigaction sa{};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  if (stepped) {
+    sim::SimulationOptions so;
+    so.log_dir = rt.log_dir;
+    so.render = rt.render;
+    so.frame_images_every = rt.frame_images_every;
+    sim::Simulation simulation(scenario, so);
+    std::unique_ptr<sim::GravityCompensation> hold;
+    if (rt.hold) {
+      const auto& g = scenario.physics.gravity_m_s2;
+      hold = std::make_unique<sim::GravityCompensation>(sim::resolved_urdf_path(scenario.robot),
+                                                        Eigen::Vector3d(g[0], g[1], g[2]));
+      simulation.set_torque_source([&hold](const sim::World& w, std::span<double> tau) {
+        std::vector<double> gq(tau.size());
+        hold->torques(w.joint_positions(), gq);
+        for (std::size_t j = 0; j < tau.size(); ++j) tau[j] += gq[j];
+      });
+    }
+    const double seconds = rt.seconds < 0.0 ? scenario.run.duration_s : rt.seconds;
+    const auto end_ns = static_cast<std::int64_t>(seconds * 1e9);
+    std::int64_t next_report = 1'000'000'000;
+    while (!g_stop.load() && simulation.now_ns() < end_ns) {
+      simulation.run_until_ns(std::min(end_ns, next_report));
+      if (!quiet) {
+        std::printf("t=%7.2f s  frames=%llu  R=%.4f m  patch visible %.2f\n",
+                    1e-9 * static_cast<double>(simulation.now_ns()),
+                    static_cast<unsigned long long>(simulation.frames_rendered()),
+                    simulation.world().object_radius_m(),
+                    simulation.frames_rendered() ? simulation.last_truth().patch_visible_fraction
+                                                 : 0.0);
+        std::fflush(stdout);
+      }
+      next_report += 1'000'000'000;
+    }
+    simulation.flush();
+    std::printf("imp sim: %s: %.3f s simulated, %llu frames%s\n", scenario.name.c_str(),
+                1e-9 * static_cast<double>(simulation.now_ns()),
+                static_cast<unsigned long long>(simulation.frames_rendered()),
+                g_stop.load() ? " (stopped by signal)" : "");
+    return 0;
+  }
+
+  if (!quiet) {
+    rt.progress = [](const std::string& line) {
+      std::printf("%s\n", line.c_str());
+      std::fflush(stdout);
+    };
+  }
+  sim::RealtimeSimulation simulation(scenario, rt);
+  if (!rt.can_socket.empty()) {
+    std::printf("imp sim: %s: waiting for the controller on %s\n", scenario.name.c_str(),
+                rt.can_socket.c_str());
+    std::fflush(stdout);
+  }
+  const sim::RealtimeStats st = simulation.run(g_stop);
+  std::printf(
+      "imp sim: %s: %.3f s simulated, %llu steps, %llu frames (%llu dropped), max lag %.2f ms, "
+      "can rx %llu tx %llu%s\n",
+      scenario.name.c_str(), st.sim_seconds, static_cast<unsigned long long>(st.steps),
+      static_cast<unsigned long long>(st.frames_rendered),
+      static_cast<unsigned long long>(st.frames_dropped), 1e-6 * static_cast<double>(st.max_lag_ns),
+      static_cast<unsigned long long>(st.can_rx), static_cast<unsigned long long>(st.can_tx),
+      st.controller_closed ? " (controller disconnected)"
+                           : (st.stopped ? " (stopped by signal)" : ""));
+  return 0;
+}
+
+const Registrar kRegistrar({"sim", "simulated arm, balloon, RGB-D camera and CAN actuators",
+                            &run_sim});
+
+}  // namespace
+}  // namespace imp::cli

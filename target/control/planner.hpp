@@ -1,0 +1,72 @@
+// The planner of one control tick: canonical path point → desired tool pose Σd (DESIGN.md
+// section 5, paper Sec. IV-B/C).
+//
+//   p(t) in SCS or DCS (paths::sample)
+//   → active triangle, walking from last tick's triangle (geo::locate)
+//   → barycentric map ψ (DCS) or ζ (SCS) to the physical surface, shaded normal n = Σ bᵢnᵢ
+//   → offset d(t) = path offset + offset profile, position r + d·n
+//   → orientation from the triangle's reference tangent (Group A / B), tool z = −n
+//   → Σd (base frame)
+//
+// A Task is what the planner follows: the path, the space it is in, the offset profile, the
+// tangent group, a spin about the tool axis and the stiffness gains the controller uses while
+// following it. Pure, allocation-free and exception-free. @note real-time safe
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "shared/geometry/surface_map.hpp"
+#include "shared/paths/path.hpp"
+#include "target/control/stiffness_law.hpp"
+
+namespace imp::control {
+
+/// A task: what to draw on the surface and how (DESIGN.md section 4, `Task`).
+struct Task {
+  paths::Path path;
+  geo::Space space = geo::Space::kDcs;
+  paths::OffsetProfile offset;  ///< added to the path's own segment offsets
+  geo::TangentGroup group = geo::TangentGroup::kAxisAligned;
+  double spin_rad = 0.0;        ///< rotation of the tool about its axis, from the tangent frame
+  StiffnessGains gains;
+};
+
+/// Why a task is unusable: empty = fine. Checks segment count, finite values, positive
+/// durations, offset profile ordering, gains ≥ 0. Not real-time (returns a string).
+[[nodiscard]] std::string validate(const Task& task);
+
+/// What the planner carries from tick to tick (reset it when the topology changes).
+struct PlannerState {
+  geo::TriangleIndex hint = geo::kNoTriangle;  ///< last tick's active triangle
+  paths::PathCursor cursor;
+};
+
+enum class PlanStatus : std::uint8_t {
+  kOk = 0,
+  kOutsidePatch,  ///< the path point lies outside the patch: clamped to the rim (pose valid)
+  kNonFinite,     ///< a NaN/Inf time or geometry: no pose
+  kNoPatch,       ///< the view is incomplete: no pose
+};
+[[nodiscard]] std::string_view to_string(PlanStatus status);
+
+/// One planned point.
+struct Plan {
+  geo::Pose desired;                      ///< Σd, base frame
+  geo::Vec2 canonical = geo::Vec2::Zero();  ///< p(t) in the task's space (before clamping)
+  geo::Vec3 surface_point = geo::Vec3::Zero();  ///< the mapped point on the surface
+  geo::Vec3 normal = geo::Vec3::UnitZ();        ///< shaded unit outward normal
+  double offset_m = 0.0;                        ///< total normal offset used
+  geo::TriangleIndex triangle = geo::kNoTriangle;
+  geo::LookupPath lookup = geo::LookupPath::kWalk;
+  bool path_finished = false;  ///< a non-looping path is past its end (point held at the end)
+};
+
+/// Plans Σd at path time `t_s` [s] on the patch `view` (complete and validated).
+/// kOk and kOutsidePatch fill `out`; other statuses leave it unchanged.
+/// @note real-time safe
+[[nodiscard]] PlanStatus plan(const geo::PatchView& view, const Task& task, double t_s,
+                              PlannerState& state, Plan& out);
+
+}  // namespace imp::control

@@ -1,0 +1,239 @@
+#include "host/pointcloud/point_cloud.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <pcl/filters/statistical_outlier_removal.h>
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+namespace imp::host {
+namespace {
+
+void require(bool ok, const std::string& field, const std::string& what) {
+  if (!ok) throw std::invalid_argument("PointCloudConfig." + field + ": " + what);
+}
+
+std::string size_text(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
+
+}  // namespace
+
+void bind(config::Section& s, PointCloudConfig& c) {
+  s.number("min_depth_m", c.min_depth_m, {0.0, 100.0}, "m",
+           "depth nearer than this is ignored (sensor minimum range)");
+  s.number("max_depth_m", c.max_depth_m, {0.0, 100.0}, "m",
+           "depth farther than this is ignored (sensor maximum range)");
+  s.number("voxel_size_m", c.voxel_size_m, {0.0, 1.0}, "m",
+           "edge of the voxel filter's cubes (0: no voxel filter)");
+  s.integer_as("outlier_neighbours", c.outlier_neighbours, {0, 1000},
+               "k of the statistical outlier removal (0: no outlier removal)");
+  s.number("outlier_stddev_mul", c.outlier_stddev_mul, {0.0, 100.0}, "",
+           "a point is an outlier when its mean k-neighbour distance exceeds the cloud's mean "
+           "by this many standard deviations");
+  s.number("contour_falloff_px", c.contour_falloff_px, {0.0, 1000.0}, "px",
+           "distance from the mask contour at which a point's weight reaches 1 (0: all 1)");
+  s.number("min_weight", c.min_weight, {0.0, 1.0}, "",
+           "points lighter than this are dropped before voxel filtering");
+  if (s.reading() && !(c.min_depth_m < c.max_depth_m)) {
+    s.fail("max_depth_m", "empty depth range: expected min_depth_m < max_depth_m");
+  }
+}
+
+struct PointCloudBuilder::Impl {
+  cv::Mat distance;                       // CV_32F, the mask ROI's distance transform [px]
+  pcl::PointCloud<pcl::PointXYZ>::Ptr raw{new pcl::PointCloud<pcl::PointXYZ>};
+  pcl::PointCloud<pcl::PointXYZ>::Ptr voxelled{new pcl::PointCloud<pcl::PointXYZ>};
+  std::vector<float> raw_weight;
+  std::vector<std::uint32_t> raw_pixel;
+  std::vector<float> voxel_weight;        // per voxel: sum of weights, then the mean
+  std::vector<std::uint32_t> voxel_count;
+  std::vector<float> voxel_best_d2;       // squared distance of the representative to the centroid
+  std::vector<std::uint32_t> voxel_pixel;
+  pcl::Indices kept;
+  pcl::VoxelGrid<pcl::PointXYZ> grid;
+  pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
+};
+
+PointCloudBuilder::PointCloudBuilder(const PointCloudConfig& config) : config_(config) {
+  const auto& c = config_;
+  require(std::isfinite(c.min_depth_m) && c.min_depth_m >= 0.0, "min_depth_m", "must be >= 0");
+  require(std::isfinite(c.max_depth_m) && c.min_depth_m < c.max_depth_m, "max_depth_m",
+          "expected min_depth_m < max_depth_m");
+  require(std::isfinite(c.voxel_size_m) && c.voxel_size_m >= 0.0, "voxel_size_m",
+          "must be >= 0 (0: no voxel filter)");
+  require(c.voxel_size_m == 0.0 || c.voxel_size_m >= 1e-5, "voxel_size_m",
+          "below 0.01 mm (PCL's voxel grid would overflow its index)");
+  require(c.outlier_neighbours >= 0, "outlier_neighbours", "must be >= 0 (0: no removal)");
+  require(std::isfinite(c.outlier_stddev_mul) && c.outlier_stddev_mul >= 0.0,
+          "outlier_stddev_mul", "must be >= 0");
+  require(std::isfinite(c.contour_falloff_px) && c.contour_falloff_px >= 0.0,
+          "contour_falloff_px", "must be >= 0");
+  require(c.min_weight >= 0.0 && c.min_weight <= 1.0, "min_weight", "expected [0, 1]");
+  impl_ = std::make_unique<Impl>();
+  if (c.voxel_size_m > 0.0) {
+    const auto leaf = static_cast<float>(c.voxel_size_m);
+    impl_->grid.setLeafSize(leaf, leaf, leaf);
+    impl_->grid.setSaveLeafLayout(true);
+  }
+  if (c.outlier_neighbours > 0) {
+    impl_->sor.setMeanK(c.outlier_neighbours);
+    impl_->sor.setStddevMulThresh(c.outlier_stddev_mul);
+  }
+}
+
+PointCloudBuilder::~PointCloudBuilder() = default;
+PointCloudBuilder::PointCloudBuilder(PointCloudBuilder&&) noexcept = default;
+PointCloudBuilder& PointCloudBuilder::operator=(PointCloudBuilder&&) noexcept = default;
+
+PointCloudStats PointCloudBuilder::build(const RgbdFrame& frame, const Mask& mask,
+                                         const CameraModel& camera, PointCloud& out) {
+  Impl& m = *impl_;
+  const auto& c = config_;
+  const auto& k = camera.intrinsics;
+  const int w = k.width;
+  const int h = k.height;
+  const std::size_t n = static_cast<std::size_t>(std::max(w, 0)) *
+                        static_cast<std::size_t>(std::max(h, 0));
+  if (mask.width != w || mask.height != h || mask.data.size() != n) {
+    throw std::invalid_argument("build_point_cloud: frame " + std::to_string(frame.sequence) +
+                                ": the mask is " + size_text(mask.width, mask.height) +
+                                ", the camera's image " + size_text(w, h));
+  }
+  if (frame.depth.size() != n) {
+    throw std::invalid_argument("build_point_cloud: frame " + std::to_string(frame.sequence) +
+                                " holds " + std::to_string(frame.depth.size()) +
+                                " depth samples, expected " + std::to_string(n) + " for " +
+                                size_text(w, h));
+  }
+  if (!(camera.depth_unit_m > 0.0) || !(k.fx > 0.0) || !(k.fy > 0.0)) {
+    throw std::invalid_argument("build_point_cloud: frame " + std::to_string(frame.sequence) +
+                                ": camera model with non-positive focal length or depth unit");
+  }
+
+  out.clear();
+  out.capture_time_ns = frame.capture_time_ns;
+  PointCloudStats stats;
+  m.raw->clear();
+  m.raw_weight.clear();
+  m.raw_pixel.clear();
+
+  const cv::Mat mask_img(h, w, CV_8UC1, const_cast<std::uint8_t*>(mask.data.data()));
+  const cv::Rect box = cv::boundingRect(mask_img);
+  if (box.area() == 0) return stats;
+
+  // Distance of each object pixel to the nearest non-object pixel, computed on the mask's
+  // bounding box grown by one pixel (so the box's outer ring is background wherever the image
+  // allows; where the object touches the image border, the border is not a contour).
+  const bool weighted = c.contour_falloff_px > 0.0;
+  const cv::Rect roi = cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2) &
+                       cv::Rect(0, 0, w, h);
+  if (weighted) {
+    cv::distanceTransform(mask_img(roi), m.distance, cv::DIST_L2, cv::DIST_MASK_PRECISE,
+                          CV_32F);
+  }
+  const double inv_falloff = weighted ? 1.0 / c.contour_falloff_px : 0.0;
+
+  const Eigen::Matrix3d R = camera.T_base_camera.linear();
+  const Eigen::Vector3d t = camera.T_base_camera.translation();
+  const double unit = camera.depth_unit_m;
+  for (int v = roi.y; v < roi.y + roi.height; ++v) {
+    const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(w);
+    const std::uint8_t* mrow = mask.data.data() + row;
+    const std::uint16_t* drow = frame.depth.data() + row;
+    const float* dist = weighted ? m.distance.ptr<float>(v - roi.y) : nullptr;
+    const double y_over_z = (v - k.cy) / k.fy;
+    for (int u = roi.x; u < roi.x + roi.width; ++u) {
+      if (mrow[u] == 0) continue;
+      ++stats.masked_pixels;
+      if (drow[u] == 0) continue;
+      const double z = drow[u] * unit;
+      if (z < c.min_depth_m || z > c.max_depth_m) continue;
+      const float weight =
+          weighted ? static_cast<float>(std::min(1.0, dist[u - roi.x] * inv_falloff)) : 1.0F;
+      if (weight < c.min_weight) continue;
+      const Eigen::Vector3d p_camera((u - k.cx) / k.fx * z, y_over_z * z, z);
+      const Eigen::Vector3d p_base = R * p_camera + t;
+      m.raw->push_back(pcl::PointXYZ(static_cast<float>(p_base.x()),
+                                     static_cast<float>(p_base.y()),
+                                     static_cast<float>(p_base.z())));
+      m.raw_weight.push_back(weight);
+      m.raw_pixel.push_back(static_cast<std::uint32_t>(row + static_cast<std::size_t>(u)));
+    }
+  }
+  stats.back_projected = m.raw->size();
+  if (m.raw->empty()) return stats;
+
+  // Voxel filter; the leaf layout maps every raw point to its output voxel.
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cloud = m.raw;
+  std::vector<float>* weights = &m.raw_weight;
+  std::vector<std::uint32_t>* pixels = &m.raw_pixel;
+  if (c.voxel_size_m > 0.0) {
+    m.grid.setInputCloud(m.raw);
+    m.grid.filter(*m.voxelled);
+    const std::size_t nv = m.voxelled->size();
+    m.voxel_weight.assign(nv, 0.0F);
+    m.voxel_count.assign(nv, 0);
+    m.voxel_best_d2.assign(nv, std::numeric_limits<float>::infinity());
+    m.voxel_pixel.assign(nv, 0);
+    for (std::size_t i = 0; i < m.raw->size(); ++i) {
+      const pcl::PointXYZ& p = (*m.raw)[i];
+      const int j = m.grid.getCentroidIndex(p);
+      if (j < 0 || static_cast<std::size_t>(j) >= nv) continue;
+      const auto jj = static_cast<std::size_t>(j);
+      const pcl::PointXYZ& q = (*m.voxelled)[jj];
+      const float d2 = (p.getVector3fMap() - q.getVector3fMap()).squaredNorm();
+      m.voxel_weight[jj] += m.raw_weight[i];
+      ++m.voxel_count[jj];
+      if (d2 < m.voxel_best_d2[jj]) {
+        m.voxel_best_d2[jj] = d2;
+        m.voxel_pixel[jj] = m.raw_pixel[i];
+      }
+    }
+    for (std::size_t j = 0; j < nv; ++j) {
+      m.voxel_weight[j] = m.voxel_count[j] ? m.voxel_weight[j] / static_cast<float>(m.voxel_count[j])
+                                           : 0.0F;
+    }
+    cloud = m.voxelled;
+    weights = &m.voxel_weight;
+    pixels = &m.voxel_pixel;
+  }
+  stats.after_voxel = cloud->size();
+
+  // Statistical outlier removal (needs more points than neighbours to mean over).
+  m.kept.clear();
+  const auto count = cloud->size();
+  if (c.outlier_neighbours > 0 && count > static_cast<std::size_t>(c.outlier_neighbours)) {
+    m.sor.setInputCloud(cloud);
+    m.sor.filter(m.kept);
+  } else {
+    m.kept.resize(count);
+    for (std::size_t i = 0; i < count; ++i) m.kept[i] = static_cast<pcl::index_t>(i);
+  }
+  stats.outliers_removed = count - m.kept.size();
+
+  out.points.reserve(m.kept.size());
+  out.weights.reserve(m.kept.size());
+  out.pixels.reserve(m.kept.size());
+  for (const pcl::index_t i : m.kept) {
+    const auto ii = static_cast<std::size_t>(i);
+    out.points.push_back((*cloud)[ii].getVector3fMap());
+    out.weights.push_back((*weights)[ii]);
+    out.pixels.push_back((*pixels)[ii]);
+  }
+  return stats;
+}
+
+PointCloudStats build_point_cloud(const RgbdFrame& frame, const Mask& mask,
+                                  const CameraModel& camera, const PointCloudConfig& config,
+                                  PointCloud& out) {
+  PointCloudBuilder builder(config);
+  return builder.build(frame, mask, camera, out);
+}
+
+}  // namespace imp::host

@@ -128,7 +128,7 @@ class LineReader {
   int line_ = 0;
 };
 
-void add_vertex(SurfaceMesh& out, const std::string& name, int line,
+void add_vertex(SurfaceMeshFile& out, const std::string& name, int line,
                 std::span<const std::string_view> coords) {
   Eigen::Vector3d p;
   for (int k = 0; k < 3; ++k) {
@@ -150,7 +150,7 @@ void add_vertex(SurfaceMesh& out, const std::string& name, int line,
 }
 
 /// Appends the fan triangulation of one polygon (indices already resolved and range-checked).
-void add_polygon(SurfaceMesh& out, std::span<const int> corners, int line, int face) {
+void add_polygon(SurfaceMeshFile& out, std::span<const int> corners, int line, int face) {
   for (std::size_t i = 1; i + 1 < corners.size(); ++i) {
     out.mesh.triangles.push_back({corners[0], corners[i], corners[i + 1]});
     out.source.face_line.push_back(line);
@@ -355,8 +355,8 @@ class PlyValueSource {
 
 // ---- OFF ----------------------------------------------------------------------------------------
 
-SurfaceMesh read_off(std::istream& in, const std::string& name) {
-  SurfaceMesh out;
+SurfaceMeshFile read_off(std::istream& in, const std::string& name) {
+  SurfaceMeshFile out;
   out.source.file = name;
   LineReader lines(in, true);
   std::vector<std::string_view> tokens;
@@ -435,8 +435,8 @@ SurfaceMesh read_off(std::istream& in, const std::string& name) {
 
 // ---- PLY ----------------------------------------------------------------------------------------
 
-SurfaceMesh read_ply(std::istream& in, const std::string& name) {
-  SurfaceMesh out;
+SurfaceMeshFile read_ply(std::istream& in, const std::string& name) {
+  SurfaceMeshFile out;
   out.source.file = name;
   LineReader header(in, false);
   std::string line;
@@ -614,8 +614,8 @@ SurfaceMesh read_ply(std::istream& in, const std::string& name) {
 
 // ---- OBJ ----------------------------------------------------------------------------------------
 
-SurfaceMesh read_obj(std::istream& in, const std::string& name) {
-  SurfaceMesh out;
+SurfaceMeshFile read_obj(std::istream& in, const std::string& name) {
+  SurfaceMeshFile out;
   out.source.file = name;
   LineReader lines(in, true);
   std::vector<std::string_view> tokens;
@@ -679,7 +679,7 @@ SurfaceMesh read_obj(std::istream& in, const std::string& name) {
 
 // ---- by extension -------------------------------------------------------------------------------
 
-SurfaceMesh read_surface_mesh(const std::string& path) {
+SurfaceMeshFile read_surface_mesh(const std::string& path) {
   const std::string ext = lower_extension(path);
   if (ext != "off" && ext != "ply" && ext != "obj") {
     throw SurfaceMeshError(path + ": unknown mesh format '." + ext +

@@ -20,7 +20,7 @@
 namespace imp::host {
 
 /// A mesh together with where its elements came from.
-struct SurfaceMesh {
+struct SurfaceMeshFile {
   TriangleMesh mesh;
   MeshSource source;
 };
@@ -28,13 +28,13 @@ struct SurfaceMesh {
 /// Reads `path`, choosing the format by its extension (.off, .ply, .obj; case-insensitive).
 /// @throws SurfaceMeshError when the file cannot be opened, the extension is unknown or the
 ///         content is malformed.
-[[nodiscard]] SurfaceMesh read_surface_mesh(const std::string& path);
+[[nodiscard]] SurfaceMeshFile read_surface_mesh(const std::string& path);
 
 /// Format-specific readers; `name` stands for the file name in messages. The PLY reader needs a
 /// stream opened in binary mode for binary files.
-[[nodiscard]] SurfaceMesh read_off(std::istream& in, const std::string& name);
-[[nodiscard]] SurfaceMesh read_ply(std::istream& in, const std::string& name);
-[[nodiscard]] SurfaceMesh read_obj(std::istream& in, const std::string& name);
+[[nodiscard]] SurfaceMeshFile read_off(std::istream& in, const std::string& name);
+[[nodiscard]] SurfaceMeshFile read_ply(std::istream& in, const std::string& name);
+[[nodiscard]] SurfaceMeshFile read_obj(std::istream& in, const std::string& name);
 
 /// Writes an ASCII OFF file (used by tests and tools to hand meshes to other programs).
 /// @throws SurfaceMeshError when the file cannot be written.

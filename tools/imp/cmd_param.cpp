@@ -169,7 +169,7 @@ int run_param(int argc, char** argv) {
     std::fputs(kHelp, stdout);
     return 0;
   }
-  const host::SurfaceMesh input = host::read_surface_mesh(o.mesh);
+  const host::SurfaceMeshFile input = host::read_surface_mesh(o.mesh);
   host::check_surface_mesh(input.mesh, input.source);  // connected, manifold, oriented
   const std::size_t n = input.mesh.vertices.size();
   if (o.seed >= static_cast<long long>(n)) {

@@ -358,8 +358,12 @@ class Controller {
   Plan plan_;
   geo::Pose desired_;          // Σd commanded
   geo::Pose hold_target_;
+  geo::Vec3 commanded_position_ = geo::Vec3::Zero();  // Σd position after the force bound
+  bool started_ = false;
   bool have_desired_ = false;
+  bool have_plan_ = false;
   bool blending_ = false;
+  bool teach_started_ = false;
   Mode mode_ = Mode::kWaitTopology;
   Mode mode_before_teach_ = Mode::kWaitTopology;
   bool hold_requested_ = false;

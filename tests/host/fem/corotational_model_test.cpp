@@ -61,9 +61,46 @@ TEST(CorotationalModel, PatchTestUniformStrainIsReproducedOnTheHemisphere) {
   expect_patch_test_passes(small_hemisphere(), "hemisphere");
 }
 
-TEST(CorotationalModel, PatchTestUniformStrainIsReproducedOnATetgenCube) {
-  expect_patch_test_passes(load_tetgen(std::string(IMP_MESH_FIXTURES) + "/cube_tetgen"),
-                           "tetgen cube");
+// The TetGen cube fixture has no interior node (all 50 nodes lie on the surface), so the
+// displacement form of the patch test has nothing to solve for. Its traction form applies
+// instead: under u = A X + c the element forces K u must equal, at every node, the consistent
+// load of the constant stress σ = λ tr(ε) I + 2 μ ε on the boundary faces, Σ_f σ n_f A_f / 3.
+TEST(CorotationalModel, PatchTestUniformStressGivesConsistentTractionsOnATetgenCube) {
+  const TetMesh mesh = load_tetgen(std::string(IMP_MESH_FIXTURES) + "/cube_tetgen");
+  const Material material{.young_modulus_pa = 1e5, .poisson_ratio = 0.3, .density_kg_m3 = 1e3};
+  CorotationalModel model(mesh, material);
+  Mat3 a;
+  a << 0.010, -0.004, 0.002,  //
+      0.003, -0.006, 0.005,   //
+      -0.002, 0.007, 0.008;
+  const Vec3 c(1e-3, -2e-3, 5e-4);
+  const std::size_t n = mesh.node_count();
+  std::vector<Vec3> u(n);
+  for (std::size_t i = 0; i < n; ++i) u[i] = a * mesh.nodes[i] + c;
+  BlockSparseMatrix k = model.pattern();
+  k.set_zero();
+  model.add_stiffness(k, 1.0);
+  std::vector<Vec3> ku(n);
+  k.multiply(u, ku);
+  const auto [lambda, mu] = lame_parameters(material);
+  const Mat3 eps = 0.5 * (a + a.transpose());
+  const Mat3 sigma = lambda * eps.trace() * Mat3::Identity() + 2.0 * mu * eps;
+  std::vector<Vec3> load(n, Vec3::Zero());
+  const SurfaceMesh surface = extract_surface(mesh);
+  for (const auto& t : surface.triangles) {
+    const Vec3& x0 = mesh.nodes[static_cast<std::size_t>(t[0])];
+    const Vec3 area_normal = 0.5 * (mesh.nodes[static_cast<std::size_t>(t[1])] - x0)
+                                       .cross(mesh.nodes[static_cast<std::size_t>(t[2])] - x0);
+    for (int v : t) load[static_cast<std::size_t>(v)] += sigma * area_normal / 3.0;
+  }
+  double worst = 0.0;
+  double scale = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    worst = std::max(worst, (ku[i] - load[i]).norm());
+    scale = std::max(scale, load[i].norm());
+  }
+  ASSERT_GT(scale, 0.0);
+  EXPECT_LT(worst / scale, 1e-9) << "worst nodal force mismatch " << worst << " N of " << scale;
 }
 
 /// Largest nodal force [N] at positions x = Q X + t after updating the rotations.

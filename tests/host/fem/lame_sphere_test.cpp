@@ -79,18 +79,22 @@ LameResult solve_octant(int surface_divisions, int radial_layers) {
   return out;
 }
 
+// Linear tetrahedra are too stiff on a coarse mesh, and the error sits on the inner surface where
+// the strain gradient is steepest (measured worst radial error: 7.8 % at 12 divisions × 8 layers,
+// 3456 tets; 3.4 % at 16 × 16; 2.6 % at 16 × 24; see docs/meshes.md). The documented mesh is
+// 16 surface divisions × 24 radial layers, 18 432 tets.
 TEST(LameSphere, RadialDisplacementMatchesLameWithinThreePercent) {
-  const LameResult r = solve_octant(12, 8);
+  const LameResult r = solve_octant(16, 24);
   RecordProperty("tets", static_cast<int>(r.tets));
-  EXPECT_EQ(r.tets, 3456u);
+  EXPECT_EQ(r.tets, 18432u);
   EXPECT_LT(r.worst_relative_error, 0.03) << "inner surface: " << r.inner_relative_error;
   std::printf("Lamé octant, %zu tets: worst radial error %.2f %%, on the inner surface %.2f %%\n",
               r.tets, 100.0 * r.worst_relative_error, 100.0 * r.inner_relative_error);
 }
 
 TEST(LameSphere, ErrorShrinksWhenTheMeshIsRefined) {
-  const LameResult coarse = solve_octant(6, 4);
-  const LameResult fine = solve_octant(12, 8);
+  const LameResult coarse = solve_octant(4, 6);
+  const LameResult fine = solve_octant(8, 12);
   EXPECT_LT(fine.worst_relative_error, 0.6 * coarse.worst_relative_error);
 }
 

@@ -1,0 +1,1 @@
+imp_test(snapshot_codec_test SOURCES snapshot_codec_test.cpp DEPS imp_snapshot_codec)

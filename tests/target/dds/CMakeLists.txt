@@ -1,0 +1,11 @@
+if(NOT IMP_WITH_DDS)
+  return()
+endif()
+add_library(imp_test_link_samples STATIC link_samples.cpp)
+target_link_libraries(imp_test_link_samples PUBLIC imp_test_fixtures imp_shared_dds
+                      imp_snapshot_codec GTest::gtest)
+imp_warnings(imp_test_link_samples)
+
+# Pure validation: no DDS traffic, so it also runs under ASan and under qemu-aarch64.
+imp_test(sample_validation_test SOURCES sample_validation_test.cpp
+         DEPS imp_link_validation imp_test_link_samples LABELS unit TIMEOUT 60)

@@ -74,6 +74,8 @@ struct FemTrackerConfig {
   int render_downsample = 4;             ///< z-buffer resolution = camera resolution / this
   double self_occlusion_tolerance_m = 0.004;  ///< vertex vs its own z-buffer [m]
   double occlusion_tolerance_m = 0.01;   ///< observed depth nearer than the vertex by this [m]
+  /// Vertices whose normal makes a cosine below this with the view ray get no data term.
+  double min_view_cosine = 0.1;
   // Rigid pre-registration and loss.
   int rigid_iterations = 20;
   double lost_residual_m = 0.01;     ///< residual RMS above this …

@@ -1,6 +1,11 @@
-# Tests of target/control: the stiffness law, its fixed-memory proof and its benchmark.
+# Tests of target/control: the stiffness law, the planner, the controller (modes, safety,
+# handoffs), their fixed-memory proofs and the benchmarks.
 imp_test(stiffness_law_test SOURCES stiffness_law_test.cpp DEPS imp_control)
 target_compile_definitions(stiffness_law_test PRIVATE IMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+imp_test(planner_test SOURCES planner_test.cpp DEPS imp_controller imp_test_fixtures TIMEOUT 60)
+imp_test(controller_test SOURCES controller_test.cpp DEPS imp_controller imp_test_fixtures
+         TIMEOUT 120)
+target_compile_definitions(controller_test PRIVATE IMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 if(NOT IMP_SANITIZE AND NOT IMP_TSAN)
   imp_test(stiffness_fixed_memory_test SOURCES stiffness_fixed_memory_test.cpp

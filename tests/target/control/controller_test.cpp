@@ -1,0 +1,435 @@
+// The controller on a fake bus: modes and their transitions, the outage script of issue 3, every
+// safety limit, rejected inputs, the CAN timeout, topology swaps and TEACH.
+#include "target/control/controller.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <thread>
+#include <vector>
+
+#include "shared/config/config.hpp"
+#include "shared/paths/path_builders.hpp"
+#include "tests/target/control/controller_harness.hpp"
+
+namespace imp::control {
+namespace {
+
+using test::ControllerHarness;
+constexpr std::int64_t kSnapshotPeriodNs = 33'333'333;  // 30 Hz
+
+Task circle_task(double offset_m = 0.03) {
+  Task t;
+  EXPECT_EQ(paths::build_circle({0, 0}, 0.025, 0.02, 0.0, false, offset_m, t.path),
+            paths::PathError::kOk);
+  t.space = geo::Space::kDcs;
+  return t;
+}
+
+ControllerConfig quiet_config() {
+  ControllerConfig c;
+  c.safety.contact_force_limit_n = 500.0;  // so that the commanded Σd is the step-limited Σd
+  return c;
+}
+
+/// Ticks with snapshots, then settles the blend so that the controller is in steady tracking.
+void start_tracking(ControllerHarness& h, double seconds = 2.0) {
+  ASSERT_EQ(h.controller->set_task(circle_task()), OfferStatus::kOk);
+  h.offer_topology();
+  h.run(seconds, kSnapshotPeriodNs);
+  ASSERT_EQ(h.controller->mode(), Mode::kTracking);
+  ASSERT_FALSE(h.last().blending);
+}
+
+TEST(Controller, WaitsForTopologyAndSnapshotThenTracks) {
+  ControllerHarness h(quiet_config());
+  for (int i = 0; i < 10; ++i) EXPECT_EQ(h.tick(), Mode::kWaitTopology);
+  EXPECT_EQ(h.actuators->motor(0).enter_motor_mode, 1u);
+  h.offer_topology();
+  EXPECT_EQ(h.tick(), Mode::kWaitTopology);  // a topology alone is not enough
+  EXPECT_EQ(h.controller->counters().topology_swaps, 1u);
+  ASSERT_EQ(h.offer_snapshot(), OfferStatus::kOk);
+  EXPECT_EQ(h.tick(), Mode::kTracking);
+  EXPECT_TRUE(h.last().blending);
+  EXPECT_GE(h.last().triangle, 0);
+  // Without a task the tool hovers over the seed at the hold offset (5 cm above the pole).
+  h.run(2.0, kSnapshotPeriodNs);
+  EXPECT_FALSE(h.last().blending);
+  EXPECT_NEAR((h.last().desired_position_m - test::kBalloonCenter).z(), 0.10 + 0.05, 1e-4);
+}
+
+struct OutageRecord {
+  std::vector<Mode> transitions;
+  double max_blend_step_m = 0.0;
+  double max_blend_step_rad = 0.0;
+  int blend_ticks = 0;
+  bool path_paused_ok = true;
+  bool modes_follow_age = true;
+  std::uint64_t commands_missing = 0;
+  geo::Vec3 hold_position = geo::Vec3::Zero();
+};
+
+OutageRecord run_outage(double outage_s) {
+  const ControllerConfig config = quiet_config();
+  ControllerHarness h(config);
+  start_tracking(h);
+  OutageRecord rec;
+  rec.transitions.push_back(h.controller->mode());
+  const std::int64_t outage_end = h.now_ns + rt::s_to_ns(outage_s);
+  const std::int64_t end = outage_end + 3 * rt::kNsPerSecond;
+  std::int64_t next_snapshot = outage_end;
+  geo::Vec3 prev_p = h.last().desired_position_m;
+  Eigen::Quaterniond prev_q(h.last().desired_quaternion_wxyz[0], h.last().desired_quaternion_wxyz[1],
+                            h.last().desired_quaternion_wxyz[2], h.last().desired_quaternion_wxyz[3]);
+  double prev_path_t = h.last().path_time_s;
+  bool resumed = false;
+  while (h.now_ns < end) {
+    if (h.now_ns >= next_snapshot) {
+      (void)h.offer_snapshot();
+      next_snapshot += kSnapshotPeriodNs;
+    }
+    const std::uint64_t before = h.actuators->motor(0).commands;
+    const Mode m = h.tick();
+    if (h.actuators->motor(0).commands != before + 1) ++rec.commands_missing;
+    const Telemetry& t = h.last();
+    if (m != rec.transitions.back()) rec.transitions.push_back(m);
+    const std::int64_t age = t.snapshot_age_ns;
+    const Mode expected = age > rt::s_to_ns(config.modes.hold_after_s)    ? Mode::kHold
+                          : age > rt::s_to_ns(config.modes.stale_after_s) ? Mode::kStale
+                                                                          : Mode::kTracking;
+    if (m != expected) {
+      if (rec.modes_follow_age)
+        ADD_FAILURE() << "age " << age << " ns: mode " << to_string(m) << ", expected "
+                      << to_string(expected);
+      rec.modes_follow_age = false;
+    }
+    if ((m == Mode::kStale || m == Mode::kHold) && t.path_time_s != prev_path_t)
+      rec.path_paused_ok = false;
+    if (m == Mode::kHold) rec.hold_position = t.desired_position_m;
+    if (m == Mode::kTracking && rec.transitions.size() > 1) resumed = true;
+    const Eigen::Quaterniond q(t.desired_quaternion_wxyz[0], t.desired_quaternion_wxyz[1],
+                               t.desired_quaternion_wxyz[2], t.desired_quaternion_wxyz[3]);
+    if (resumed && t.blending) {
+      ++rec.blend_ticks;
+      rec.max_blend_step_m = std::max(rec.max_blend_step_m, (t.desired_position_m - prev_p).norm());
+      rec.max_blend_step_rad = std::max(rec.max_blend_step_rad, q.angularDistance(prev_q));
+    }
+    prev_p = t.desired_position_m;
+    prev_q = q;
+    prev_path_t = t.path_time_s;
+  }
+  return rec;
+}
+
+TEST(ControllerOutage, ATenthOfASecondStaysTracking) {
+  const OutageRecord r = run_outage(0.1);
+  EXPECT_EQ(r.transitions, std::vector<Mode>{Mode::kTracking});
+  EXPECT_TRUE(r.modes_follow_age);
+  EXPECT_EQ(r.commands_missing, 0u);
+}
+
+TEST(ControllerOutage, TwoSecondsGoStaleThenHoldThenBlendBack) {
+  const OutageRecord r = run_outage(2.0);
+  EXPECT_EQ(r.transitions,
+            (std::vector<Mode>{Mode::kTracking, Mode::kStale, Mode::kHold, Mode::kTracking}));
+  EXPECT_TRUE(r.modes_follow_age);
+  EXPECT_TRUE(r.path_paused_ok);
+  EXPECT_EQ(r.commands_missing, 0u);
+  const ModeConfig m;
+  EXPECT_GT(r.blend_ticks, 5);  // it did blend (hold pose 2 cm above the track)
+  EXPECT_LE(r.max_blend_step_m, m.blend_step_m + 1e-12);
+  EXPECT_LE(r.max_blend_step_rad, m.blend_step_rad + 1e-9);
+}
+
+TEST(ControllerOutage, ThirtySecondsHoldAtTheSafeOffset) {
+  const OutageRecord r = run_outage(30.0);
+  EXPECT_EQ(r.transitions,
+            (std::vector<Mode>{Mode::kTracking, Mode::kStale, Mode::kHold, Mode::kTracking}));
+  EXPECT_TRUE(r.modes_follow_age);
+  EXPECT_TRUE(r.path_paused_ok);
+  EXPECT_EQ(r.commands_missing, 0u);
+  // HOLD: 5 cm above the sphere (R = 10 cm), along the normal of the last path point.
+  EXPECT_NEAR((r.hold_position - test::kBalloonCenter).norm(), 0.10 + 0.05, 2e-4);
+  const ModeConfig m;
+  EXPECT_LE(r.max_blend_step_m, m.blend_step_m + 1e-12);
+}
+
+TEST(ControllerSafety, DesiredPoseIsClampedIntoTheWorkspaceBox) {
+  ControllerConfig c = quiet_config();
+  c.safety.workspace_max_m[2] = 0.19;  // the track runs at z ≈ 0.21
+  ControllerHarness h(c);
+  ASSERT_EQ(h.controller->set_task(circle_task()), OfferStatus::kOk);
+  h.offer_topology();
+  h.run(1.0, kSnapshotPeriodNs);
+  EXPECT_GT(h.controller->counters().workspace_clamps, 0u);
+  EXPECT_LE(h.last().desired_position_m.z(), 0.19 + 1e-12);
+}
+
+TEST(ControllerSafety, DesiredStepPerTickIsBounded) {
+  ControllerHarness h(quiet_config());
+  start_tracking(h);
+  // The surface jumps 1 cm outwards in one snapshot.
+  for (std::uint32_t v = 0; v < h.patch->state.vertex_count; ++v)
+    h.patch->state.position[v].z() += 0.01;
+  const geo::Vec3 before = h.last().desired_position_m;
+  ASSERT_EQ(h.offer_snapshot(), OfferStatus::kOk);
+  h.tick();
+  const SafetyConfig s;
+  EXPECT_NEAR((h.last().desired_position_m - before).norm(), s.max_step_m, 2e-4);
+  EXPECT_GT(h.controller->counters().step_limits, 0u);
+  h.run(0.1, kSnapshotPeriodNs);
+  EXPECT_NEAR((h.last().desired_position_m - h.last().planned_position_m).norm(), 0.0, 1e-9);
+}
+
+TEST(ControllerSafety, ContactForceIsBoundedAlongTheNormal) {
+  ControllerConfig c;
+  c.safety.contact_force_limit_n = 5.0;
+  ControllerHarness h(c);
+  h.offer_topology();
+  ASSERT_EQ(h.controller->set_task(circle_task(-0.03)), OfferStatus::kOk);  // 6 cm below the tool
+  h.run(3.0, kSnapshotPeriodNs);
+  EXPECT_GT(h.controller->counters().contact_force_limits, 0u);
+  EXPECT_NEAR(h.last().contact_force_n, 5.0, 1e-9);
+  // The commanded Σd sits 5 N / k_z below the tool along the normal (the tool does not move).
+  const StiffnessGains g;
+  const geo::Vec3 n = h.last().normal;
+  const double depth = -n.dot(h.last().desired_position_m - h.last().tool_position_m);
+  EXPECT_NEAR(depth, 5.0 / g.k_translation_n_per_m.z(), 2e-3);
+}
+
+TEST(ControllerSafety, TorqueAndTorqueRateAreLimited) {
+  ControllerConfig c = quiet_config();
+  c.safety.torque_limit_fraction = 0.05;
+  c.safety.torque_rate_limit_nm_per_s = 20.0;  // 0.1 N·m per tick
+  ControllerHarness h(c);
+  ASSERT_EQ(h.controller->set_task(circle_task()), OfferStatus::kOk);
+  h.offer_topology();
+  const robot::JointVector effort = test::arm_model().effort_limits_nm();
+  std::array<double, proto::kMaxJoints> prev{};
+  double worst_rate = 0.0;
+  bool within = true;
+  for (int i = 0; i < 400; ++i) {
+    if (i % 7 == 0) (void)h.offer_snapshot();
+    h.tick();
+    const Telemetry& t = h.last();
+    for (std::size_t j = 0; j < t.joint_count; ++j) {
+      worst_rate = std::max(worst_rate, std::abs(t.tau_nm[j] - prev[j]));
+      if (std::abs(t.tau_nm[j]) > 0.05 * effort[static_cast<Eigen::Index>(j)] + 1e-12)
+        within = false;
+      prev[j] = t.tau_nm[j];
+    }
+  }
+  EXPECT_TRUE(within);
+  EXPECT_LE(worst_rate, 0.1 + 1e-12);
+  EXPECT_GT(h.controller->counters().torque_limits, 0u);
+  EXPECT_GT(h.controller->counters().torque_rate_limits, 0u);
+}
+
+TEST(ControllerInputs, NonFiniteAndInconsistentInputsAreRejectedAndCounted) {
+  ControllerHarness h(quiet_config());
+  EXPECT_EQ(h.offer_snapshot(), OfferStatus::kNoTopology);
+  geo::PatchTopology bad_topology = h.patch->topology;
+  bad_topology.uv_scs[3].x() = std::numeric_limits<double>::quiet_NaN();
+  std::string error;
+  EXPECT_EQ(h.controller->offer_topology(bad_topology, &error), OfferStatus::kInvalid);
+  EXPECT_NE(error.find("rejected"), std::string::npos) << error;
+  start_tracking(h, 1.0);
+  const std::uint64_t used = h.controller->counters().snapshots_used;
+
+  geo::PatchState bad = h.patch->state;
+  bad.position[5].y() = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(h.controller->offer_snapshot(bad, h.now_ns, 1000, 1), OfferStatus::kInvalid);
+  bad = h.patch->state;
+  bad.normal[2] *= 2.0;  // not a unit vector
+  EXPECT_EQ(h.controller->offer_snapshot(bad, h.now_ns, 1001, 1), OfferStatus::kInvalid);
+  bad = h.patch->state;
+  bad.vertex_count += 1;
+  EXPECT_EQ(h.controller->offer_snapshot(bad, h.now_ns, 1002, 1), OfferStatus::kInvalid);
+  EXPECT_EQ(h.controller->offer_snapshot(h.patch->state, h.now_ns, 1003, 77),
+            OfferStatus::kWrongSession);
+  Task nan_task = circle_task();
+  nan_task.offset.rate_m_per_s = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(h.controller->set_task(nan_task, &error), OfferStatus::kInvalid);
+  EXPECT_NE(error.find("offset profile"), std::string::npos) << error;
+
+  const ProducerCounters pc = h.controller->producer_counters();
+  EXPECT_EQ(pc.topologies_rejected, 1u);
+  EXPECT_EQ(pc.snapshots_rejected, 4u);  // no topology + three invalid states
+  EXPECT_EQ(pc.snapshots_wrong_session, 1u);
+  EXPECT_EQ(pc.tasks_rejected, 1u);
+  // The controller went on with what it had.
+  h.tick();
+  EXPECT_EQ(h.controller->counters().snapshots_used, used);
+  EXPECT_EQ(h.controller->mode(), Mode::kTracking);
+  EXPECT_EQ(h.controller->counters().task_swaps, 1u);
+}
+
+TEST(ControllerFault, CanTimeoutFaultsWithDampingFramesAndClearsOnRequest) {
+  ControllerHarness h(quiet_config());
+  start_tracking(h, 1.0);
+  h.actuators->motor(2).silent = true;
+  const SafetyConfig s;
+  const std::int64_t silent_since = h.now_ns;
+  while (h.tick() != Mode::kFault) ASSERT_LT(h.now_ns - silent_since, rt::kNsPerSecond);
+  // The joint fell silent after its last reply (one period before silent_since); FAULT comes at
+  // the first tick where that reply is older than can_timeout.
+  EXPECT_LE(h.now_ns - silent_since, rt::s_to_ns(s.can_timeout_s) + 2 * ControllerHarness::kPeriodNs);
+  EXPECT_EQ(h.controller->fault_cause(), FaultCause::kCanTimeout);
+  h.run(0.1, kSnapshotPeriodNs);
+  EXPECT_EQ(h.controller->mode(), Mode::kFault);
+  for (std::size_t j = 0; j < h.joints->joint_count(); ++j) {
+    const proto::mit::Command& cmd = h.actuators->motor(j).last_command;
+    EXPECT_EQ(cmd.kp_nm_rad, 0.0) << j;
+    EXPECT_NEAR(cmd.t_nm, 0.0, 0.01) << j;  // quantisation of the 12-bit torque field
+    EXPECT_NEAR(cmd.kd_nm_s_rad, s.fault_damping_nm_s_per_rad, 0.005) << j;
+  }
+  // Clearing is refused while the feedback is stale…
+  h.controller->request_mode(ModeRequest::kClearFault);
+  h.tick();
+  EXPECT_EQ(h.controller->mode(), Mode::kFault);
+  // …and accepted once it is fresh again.
+  h.actuators->motor(2).silent = false;
+  h.tick();
+  h.tick();
+  h.controller->request_mode(ModeRequest::kClearFault);
+  h.run(1.0, kSnapshotPeriodNs);
+  EXPECT_EQ(h.controller->mode(), Mode::kTracking);
+  EXPECT_EQ(h.controller->counters().faults, 1u);
+}
+
+TEST(ControllerFault, ActuatorsThatNeverAnswerFaultAfterTheGrace) {
+  ControllerHarness h(quiet_config());
+  for (std::size_t j = 0; j < h.joints->joint_count(); ++j) h.actuators->motor(j).silent = true;
+  int ticks = 0;
+  while (h.tick() != Mode::kFault && ticks < 1000) ++ticks;
+  const SafetyConfig s;
+  EXPECT_EQ(ticks, static_cast<int>(std::llround(s.can_timeout_s / 0.005)) + 1);
+  EXPECT_EQ(h.controller->fault_cause(), FaultCause::kCanTimeout);
+}
+
+TEST(ControllerTopology, SwapWhileTickingReinitialisesWithoutStoppingTheLoop) {
+  ControllerHarness h(quiet_config());
+  start_tracking(h, 1.0);
+  // Session 2: a larger sphere (R = 11 cm), offered from another thread while the loop ticks.
+  auto next = test::make_sphere_cap_patch(0.11, 0.045, 0.005, test::kBalloonCenter);
+  next->topology.session_id = 2;
+  std::atomic<bool> offered{false};
+  std::thread producer([&] {
+    EXPECT_EQ(h.controller->offer_topology(next->topology), OfferStatus::kOk);
+    offered = true;
+  });
+  int ticks = 0;
+  while (!offered) {
+    h.tick();
+    ++ticks;
+  }
+  producer.join();
+  EXPECT_EQ(h.tick(), Mode::kWaitTopology);
+  EXPECT_EQ(h.offer_snapshot(), OfferStatus::kWrongSession);  // session 1 is over
+  const std::uint64_t commands = h.actuators->motor(0).commands;
+  for (int i = 0; i < 20; ++i) EXPECT_EQ(h.tick(), Mode::kWaitTopology);
+  EXPECT_EQ(h.actuators->motor(0).commands, commands + 20);  // commands never stopped
+  h.patch = std::move(next);
+  geo::Vec3 prev = h.last().desired_position_m;
+  double worst = 0.0;
+  for (int i = 0; i < 600; ++i) {
+    if (i % 7 == 0) {
+      ASSERT_EQ(h.offer_snapshot(), OfferStatus::kOk);
+    }
+    h.tick();
+    if (h.last().blending) worst = std::max(worst, (h.last().desired_position_m - prev).norm());
+    prev = h.last().desired_position_m;
+  }
+  EXPECT_EQ(h.controller->mode(), Mode::kTracking);
+  EXPECT_EQ(h.controller->counters().topology_swaps, 2u);
+  EXPECT_EQ(h.last().session_id, 2u);
+  EXPECT_LE(worst, ModeConfig{}.blend_step_m + 1e-12);
+  EXPECT_NEAR((h.last().desired_position_m - test::kBalloonCenter).norm(), 0.11 + 0.03, 2e-4);
+}
+
+TEST(ControllerTeach, GravityCompensationRecordsTheToolPathAsAnScsTask) {
+  ControllerHarness h(quiet_config());
+  start_tracking(h, 1.0);
+  h.controller->request_mode(ModeRequest::kTeach);
+  const geo::Vec3 top = test::kBalloonCenter + geo::Vec3(0, 0, 0.13);
+  const robot::JointVector q0 = test::joints_for(top, {0, 0, -1});
+  const robot::JointVector q1 = test::joints_for(top + geo::Vec3(0.02, 0.0, -0.002), {0, 0, -1});
+  // 2 s of a hand guiding the arm from q0 to q1.
+  const int n = 400;
+  for (int i = 0; i <= n; ++i) {
+    const double s = static_cast<double>(i) / n;
+    h.set_joints(q0 + s * (q1 - q0));
+    if (i % 7 == 0) (void)h.offer_snapshot();
+    EXPECT_EQ(h.tick(), Mode::kTeach);
+  }
+  // Gravity compensation only: τ = g(q) − D q̇ (q̇ = 0 in this fake) once the rate limit let it.
+  robot::RobotWorkspace ws(test::arm_model());
+  const robot::JointVector q_end = q0 + (static_cast<double>(n - 1) / n) * (q1 - q0);
+  ASSERT_EQ(robot::forward_kinematics(test::arm_model(), q_end, ws), robot::RobotStatus::kOk);
+  ASSERT_EQ(robot::gravity_torques(test::arm_model(), ws), robot::RobotStatus::kOk);
+  for (Eigen::Index j = 0; j < q_end.size(); ++j)
+    EXPECT_NEAR(h.last().tau_nm[static_cast<std::size_t>(j)], ws.tau_gravity_nm[j], 1e-3) << j;
+
+  h.controller->request_mode(ModeRequest::kTrack);
+  h.run(0.05, kSnapshotPeriodNs);
+  EXPECT_NE(h.controller->mode(), Mode::kTeach);
+  EXPECT_GE(h.controller->teach_sample_count(), 95u);  // 2 s at 50 Hz
+  Task replay;
+  ASSERT_EQ(h.controller->teach_to_task(circle_task(), replay), "");
+  EXPECT_EQ(replay.space, geo::Space::kScs);
+  EXPECT_NEAR(replay.path.duration_s, 2.0, 0.05);
+  // Replayed on the same surface, the task reproduces the recorded tool positions.
+  PlannerState ps;
+  Plan first, last;
+  ASSERT_NE(plan(h.patch->view(), replay, 0.0, ps, first), PlanStatus::kNonFinite);
+  ASSERT_NE(plan(h.patch->view(), replay, replay.path.duration_s, ps, last),
+            PlanStatus::kNonFinite);
+  ASSERT_EQ(robot::forward_kinematics(test::arm_model(), q0, ws), robot::RobotStatus::kOk);
+  EXPECT_NEAR((first.desired.position - ws.T_base_tool.translation()).norm(), 0.0, 1e-4);
+  ASSERT_EQ(robot::forward_kinematics(test::arm_model(), q_end, ws), robot::RobotStatus::kOk);
+  EXPECT_NEAR((last.desired.position - ws.T_base_tool.translation()).norm(), 0.0, 5e-4);
+}
+
+TEST(ControllerTelemetry, EveryTickLeavesThroughTheRingInOrder) {
+  ControllerHarness h(quiet_config());
+  h.offer_topology();
+  h.run(1.0, kSnapshotPeriodNs);
+  Telemetry t;
+  std::int64_t prev = 0;
+  std::size_t count = 0;
+  while (h.controller->pop_telemetry(t)) {
+    EXPECT_GT(t.now_ns, prev);
+    prev = t.now_ns;
+    ++count;
+    EXPECT_GE(t.compute_ns, 0);
+  }
+  EXPECT_EQ(count, 200u);
+  EXPECT_EQ(h.controller->compute_histogram().count(), 200u);
+  EXPECT_EQ(h.controller->telemetry_dropped(), 0u);
+}
+
+TEST(ControllerConfigFile, BadValuesAreReportedByKey) {
+  ControllerConfig c;
+  const auto bind_all = [&](config::Section& s) {
+    s.table("controller", [&](config::Section& t) { bind(t, c); }, "");
+  };
+  EXPECT_NO_THROW(config::load_string("[controller.modes]\nstale_after = 0.2\n", "a.toml", bind_all));
+  EXPECT_DOUBLE_EQ(c.modes.stale_after_s, 0.2);
+  try {
+    config::load_string("[controller.modes]\nstale_after = 2.0\nhold_after = 1.0\n", "b.toml",
+                        bind_all);
+    ADD_FAILURE() << "no error";
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("hold_after"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(config::load_string("[controller.safety]\ncan_timeot = 0.1\n", "c.toml", bind_all),
+               config::ConfigError);
+  ControllerConfig bad;
+  bad.safety.workspace_min_m[0] = 1.0;
+  EXPECT_THROW(ControllerHarness h(bad), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace imp::control

@@ -1,0 +1,133 @@
+// The planner against an analytic sphere cap (the paper's balloon): canonical coordinates are
+// the exact log map at the pole, so every planned pose has a closed-form answer.
+#include "target/control/planner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "shared/paths/path_builders.hpp"
+#include "tests/support/patch_fixtures.hpp"
+
+namespace imp::control {
+namespace {
+
+constexpr double kR = 0.10;
+const geo::Vec3 kC(0.26, 0.025, 0.08);
+
+struct PlannerTest : ::testing::Test {
+  std::unique_ptr<test::PatchFixture> patch = test::make_sphere_cap_patch(kR, 0.045, 0.004, kC);
+  Task task;
+  PlannerState state;
+
+  void SetUp() override {
+    ASSERT_EQ(paths::build_circle({0, 0}, 0.025, 0.025, 0.0, false, 0.03, task.path),
+              paths::PathError::kOk);
+    task.space = geo::Space::kDcs;
+    task.offset = {};
+  }
+  /// The exponential map at the pole: canonical (u, v) → point on the sphere.
+  static geo::Vec3 exp_map(const geo::Vec2& uv) {
+    const double theta = uv.norm() / kR, phi = std::atan2(uv.y(), uv.x());
+    return kC + kR * geo::Vec3(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
+                               std::cos(theta));
+  }
+};
+
+TEST_F(PlannerTest, CirclePosesLieAtTheOffsetAboveTheExactSphere) {
+  ASSERT_TRUE(validate(task).empty()) << validate(task);
+  int walks = 0, ticks = 0;
+  double worst_r = 0, worst_theta = 0, worst_axis = 0;
+  for (double t = 0.0; t < task.path.duration_s; t += 0.005, ++ticks) {
+    Plan out;
+    ASSERT_EQ(plan(patch->view(), task, t, state, out), PlanStatus::kOk) << "t = " << t;
+    const geo::Vec3 d = out.desired.position - kC;
+    worst_r = std::max(worst_r, std::abs(d.norm() - (kR + 0.03)));
+    worst_theta = std::max(worst_theta, std::abs(std::acos(d.z() / d.norm()) - 0.025 / kR));
+    // Tool z = −n: along the inward radial direction.
+    const geo::Vec3 z = out.desired.rotation.col(2);
+    worst_axis = std::max(worst_axis, std::acos(std::clamp(-z.dot(d.normalized()), -1.0, 1.0)));
+    EXPECT_NEAR((out.desired.rotation.transpose() * out.desired.rotation -
+                 geo::Mat3::Identity()).norm(), 0.0, 1e-12);
+    EXPECT_NEAR(out.desired.rotation.determinant(), 1.0, 1e-12);
+    EXPECT_NEAR((out.surface_point - exp_map(out.canonical)).norm(), 0.0, 5e-5);
+    if (ticks > 0 && out.lookup == geo::LookupPath::kWalk) ++walks;
+  }
+  EXPECT_LT(worst_r, 1e-4);       // chordal error of 4 mm triangles on R = 10 cm: ≈ 2e-5 m
+  EXPECT_LT(worst_theta, 1e-3);   // rad
+  EXPECT_LT(worst_axis, 5e-3);    // rad: shaded normals are exact at the vertices
+  EXPECT_GE(walks, ticks - 2);    // the walk from last tick's triangle answers
+}
+
+TEST_F(PlannerTest, GroupAFollowsTheCanonicalXAxisAndGroupBThePrincipalTangent) {
+  Plan out;
+  ASSERT_EQ(plan(patch->view(), task, 0.0, state, out), PlanStatus::kOk);
+  // At t = 0 the point is at azimuth 0, θ = 0.25: ∂/∂u of the exponential map is
+  // (cos θ, 0, −sin θ).
+  const double th = 0.025 / kR;
+  EXPECT_NEAR(out.desired.rotation.col(0).dot(geo::Vec3(std::cos(th), 0, -std::sin(th))), 1.0,
+              1e-4);
+  for (std::uint32_t k = 0; k < patch->topology.triangle_count; ++k)
+    patch->topology.principal_tangent_scs[k] = geo::Vec2(0.0, 1.0);
+  task.group = geo::TangentGroup::kPrincipal;
+  PlannerState fresh;
+  ASSERT_EQ(plan(patch->view(), task, 0.0, fresh, out), PlanStatus::kOk);
+  EXPECT_NEAR(out.desired.rotation.col(0).dot(geo::Vec3(0, 1, 0)), 1.0, 1e-4);
+  // A spin of π/2 about the tool axis turns x into the old y.
+  task.spin_rad = M_PI / 2;
+  Plan spun;
+  ASSERT_EQ(plan(patch->view(), task, 0.0, fresh, spun), PlanStatus::kOk);
+  EXPECT_NEAR(spun.desired.rotation.col(0).dot(out.desired.rotation.col(1)), 1.0, 1e-9);
+}
+
+TEST_F(PlannerTest, NegativeOffsetPressesBelowTheSurface) {
+  task.offset.start_m = -0.05;  // path offset 0.03 + profile −0.05 = −0.02
+  Plan out;
+  ASSERT_EQ(plan(patch->view(), task, 1.0, state, out), PlanStatus::kOk);
+  EXPECT_NEAR(out.offset_m, -0.02, 1e-12);
+  EXPECT_NEAR((out.desired.position - kC).norm(), kR - 0.02, 1e-4);
+}
+
+TEST_F(PlannerTest, PointsOutsideThePatchAreClampedToTheRim) {
+  ASSERT_EQ(paths::build_circle({0, 0}, 0.08, 0.05, 0.0, false, 0.0, task.path),
+            paths::PathError::kOk);
+  Plan out;
+  ASSERT_EQ(plan(patch->view(), task, 0.0, state, out), PlanStatus::kOutsidePatch);
+  ASSERT_TRUE(out.desired.position.allFinite());
+  const double theta = std::acos((out.surface_point - kC).normalized().z());
+  EXPECT_NEAR(theta, 0.045 / kR, 0.01);
+}
+
+TEST_F(PlannerTest, NonFiniteTimeIsRejectedAndLeavesThePlanAlone) {
+  Plan out;
+  out.offset_m = 123.0;
+  EXPECT_EQ(plan(patch->view(), task, std::numeric_limits<double>::quiet_NaN(), state, out),
+            PlanStatus::kNonFinite);
+  EXPECT_EQ(out.offset_m, 123.0);
+  geo::PatchView empty;
+  EXPECT_EQ(plan(empty, task, 0.0, state, out), PlanStatus::kNoPatch);
+}
+
+TEST(TaskValidation, RejectsNonFiniteAndInconsistentTasks) {
+  Task t;
+  EXPECT_NE(validate(t).find("no segments"), std::string::npos);
+  ASSERT_EQ(paths::build_circle({0, 0}, 0.02, 0.02, 0.0, false, 0.03, t.path),
+            paths::PathError::kOk);
+  EXPECT_TRUE(validate(t).empty());
+  Task bad = t;
+  bad.path.segments[0].a.x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(validate(bad).find("NaN"), std::string::npos);
+  bad = t;
+  bad.path.segments[0].duration_s = 0.0;
+  EXPECT_NE(validate(bad).find("duration"), std::string::npos);
+  bad = t;
+  bad.offset.min_m = 0.2;
+  EXPECT_NE(validate(bad).find("offset profile"), std::string::npos);
+  bad = t;
+  bad.gains.k_translation_n_per_m.x() = -1.0;
+  EXPECT_NE(validate(bad).find("gain"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace imp::control

@@ -1,0 +1,1 @@
+imp_test(hmac_test SOURCES hmac_test.cpp DEPS imp_shared_auth LABELS unit TIMEOUT 30)

@@ -9,3 +9,10 @@ imp_warnings(imp_test_link_samples)
 # Pure validation: no DDS traffic, so it also runs under ASan and under qemu-aarch64.
 imp_test(sample_validation_test SOURCES sample_validation_test.cpp
          DEPS imp_link_validation imp_test_link_samples LABELS unit TIMEOUT 60)
+
+if(NOT IMP_TARGET_ONLY)
+  # DDS traffic (a host child process over the loopback configuration): native only.
+  imp_test(target_link_test NO_MAIN SOURCES target_link_test.cpp
+           DEPS imp_target_link imp_host_publish imp_test_link_samples
+           LABELS integration native_only TIMEOUT 120)
+endif()

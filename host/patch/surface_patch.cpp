@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
+#include <Eigen/SVD>
 
 #include "host/surface/mesh_check.hpp"
 
@@ -234,6 +235,7 @@ SurfacePatch::SurfacePatch(const TriangleMesh& surface, std::span<const Vec3> no
          std::to_string(seed));
   }
   scs_seed_axis_ = axis;
+  seed_axis_ = axis;
   {
     const dem::MeshAdjacency full(nv, surface.triangles);
     dem::DemWorkspace ws(nv);
@@ -312,6 +314,13 @@ SurfacePatch::SurfacePatch(const TriangleMesh& surface, std::span<const Vec3> no
     fail("the DEM on the patch failed: " + std::string(dem::to_string(status)));
   }
   for (std::size_t i = 0; i < n; ++i) topo.uv_scs[i] = workspace_.uv()[i];
+  {
+    Vec3 centroid = Vec3::Zero();
+    for (const Vec3& x : p) centroid += x;
+    centroid /= static_cast<double>(n);
+    scs_offset_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) scs_offset_[i] = p[i] - centroid;
+  }
   for (std::size_t k = 0; k < patch_tris.size(); ++k) {
     const auto& t = topo.triangles[k];
     const Vec2 a = topo.uv_scs[t[1]] - topo.uv_scs[t[0]];
@@ -419,11 +428,38 @@ PatchUpdate SurfacePatch::update(std::span<const Vec3> positions, std::span<cons
     state.normal[i] = normal / len;
   }
   state.vertex_count = static_cast<std::uint32_t>(n);
-  Vec3 axis;
-  if (carrier_.advance(state.normal[0], axis) != dem::DemStatus::kOk) {
+  // The seed axis carried with the material: the best-fit rotation R of the patch since
+  // selection (Kabsch: H = Σ q₀ᵢ (qᵢ − q̄)ᵀ = U S Vᵀ, R = V diag(1, 1, det(V Uᵀ)) Uᵀ), applied to
+  // the SCS axis and projected onto the seed's tangent plane. Fixed-size Eigen: no allocation.
+  Vec3 centroid = Vec3::Zero();
+  for (std::size_t i = 0; i < n; ++i) centroid += state.position[i];
+  centroid /= static_cast<double>(n);
+  Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < n; ++i) h += scs_offset_[i] * (state.position[i] - centroid).transpose();
+  Vec3 axis = Vec3::Zero();
+  bool fitted = false;
+  if (h.allFinite()) {
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const Eigen::Vector3d sv = svd.singularValues();
+    // The rotation about the normal needs two well-determined directions (a planar patch is fine).
+    if (sv[1] > 1e-9 * std::max(sv[0], 1e-300)) {
+      Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+      d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
+      const Eigen::Matrix3d r = svd.matrixV() * d * svd.matrixU().transpose();
+      const Vec3& n0 = state.normal[0];
+      const Vec3 turned = r * scs_seed_axis_;
+      const Vec3 projected = turned - n0 * n0.dot(turned);
+      if (projected.norm() >= 0.1) {
+        axis = projected.normalized();
+        fitted = true;
+      }
+    }
+  }
+  if (!fitted && carrier_.advance(state.normal[0], axis) != dem::DemStatus::kOk) {
     out.status = PatchStatus::kSeedAxisFailed;
     return out;
   }
+  seed_axis_ = axis;
   const std::span<const Vec3> p(state.position.data(), n);
   const std::span<const Vec3> nn(state.normal.data(), n);
   out.dem = dem::compute_dem(adjacency_, p, nn, {0, axis},

@@ -22,8 +22,14 @@
 //    principal direction is meaningless and the triangle takes the Group A direction (1, 0).
 //
 // Every frame (update(), real-time safe): gathers the patch's positions and unit normals from
-// the tracked surface and recomputes the DEM with the seed axis carried from the previous frame
-// (seed_frame.hpp), giving the DCS; the result is checked with geo::validate_state.
+// the tracked surface and recomputes the DEM, giving the DCS; the result is checked with
+// geo::validate_state. The DCS seed axis is carried with the material so that the DCS does not
+// spin: the SCS seed axis turned by the best-fit rotation (Kabsch, centred) of the patch's
+// vertices from selection time to this frame, projected onto the seed's new tangent plane.
+// Anchoring to the selection-time patch, rather than projecting the previous frame's axis
+// (dem::SeedAxisCarrier), neither accumulates noise nor the holonomy of the normal's path — a
+// seed normal coning by 5° turns a projected axis by 2π(1 − cos 5°) = 1.4° per cycle, and a
+// noisy normal makes it random-walk. The carrier remains the fallback if the fit degenerates.
 //
 // Frames: positions and normals in the robot base frame [m]; SCS/DCS in metres.
 #pragma once
@@ -94,9 +100,9 @@ class SurfacePatch {
   /// True for the patch triangles whose Group B tangent fell back to Group A (umbilic).
   [[nodiscard]] bool umbilic(std::size_t triangle) const { return umbilic_[triangle] != 0; }
   [[nodiscard]] std::size_t umbilic_count() const;
-  /// The SCS seed axis (robot base frame) and the seed axis of the last successful update().
+  /// The SCS seed axis (robot base frame) and the DCS seed axis of the last successful update().
   [[nodiscard]] const Eigen::Vector3d& scs_seed_axis() const { return scs_seed_axis_; }
-  [[nodiscard]] const Eigen::Vector3d& seed_axis() const { return carrier_.axis(); }
+  [[nodiscard]] const Eigen::Vector3d& seed_axis() const { return seed_axis_; }
 
   /// One frame: fills `state` (positions, unit normals, DCS) from the tracked surface.
   /// @param positions, normals  the whole tracked surface, indexed as at selection
@@ -120,6 +126,9 @@ class SurfacePatch {
   dem::DemWorkspace workspace_;
   dem::SeedAxisCarrier carrier_;
   Eigen::Vector3d scs_seed_axis_ = Eigen::Vector3d::UnitX();
+  /// Patch vertex positions at selection time minus their centroid (for the Kabsch fit).
+  std::vector<Eigen::Vector3d> scs_offset_;
+  Eigen::Vector3d seed_axis_ = Eigen::Vector3d::UnitX();
 };
 
 }  // namespace imp::host

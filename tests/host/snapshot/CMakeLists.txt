@@ -1,0 +1,1 @@
+imp_test(snapshot_builder_test SOURCES snapshot_builder_test.cpp DEPS imp_snapshot_builder)

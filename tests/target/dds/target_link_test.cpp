@@ -28,9 +28,8 @@
 #include "host/publish/host_publisher.hpp"
 #include "shared/dds/signing.hpp"
 #include "shared/rt/clock.hpp"
+#include "tests/target/dds/link_processes.hpp"
 #include "tests/target/dds/link_samples.hpp"
-
-extern char** environ;
 
 namespace imp::link {
 namespace {
@@ -39,52 +38,14 @@ using Clock = std::chrono::steady_clock;
 
 std::string g_self;
 
-// ---- the host process ----
-
-int run_host(std::uint64_t session, int period_ms, const char* key_hex) {
-  host::PublisherConfig pc;
-  if (key_hex != nullptr) {
-    std::string err;
-    pc.key = auth::parse_key_hex(key_hex, &err);
-    if (!pc.key) {
-      std::fprintf(stderr, "host: %s\n", err.c_str());
-      return 2;
-    }
-  }
-  host::HostPublisher pub(pc);
-  auto s = test::make_link_samples(session);
-  if (!pub.wait_for_target(10'000'000'000)) {
-    std::fprintf(stderr, "host: no target matched\n");
-    return 3;
-  }
-  pub.publish_topology(s->patch->topology);
-  for (std::uint64_t seq = 1;; ++seq) {
-    const std::int64_t now = rt::monotonic_ns();
-    test::set_snapshot(*s, seq, now - 10'000'000);
-    s->snapshot->header.publish_time_ns = now;
-    pub.publish_snapshot(*s->snapshot);
-    std::this_thread::sleep_for(std::chrono::milliseconds(period_ms));
-  }
-}
-
 pid_t spawn_host(std::uint64_t session, int period_ms, const std::string& key_hex = "") {
   std::vector<std::string> args = {g_self, "--host", std::to_string(session),
                                    std::to_string(period_ms)};
   if (!key_hex.empty()) args.push_back(key_hex);
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  if (posix_spawn(&pid, g_self.c_str(), nullptr, nullptr, argv.data(), environ) != 0) return -1;
-  return pid;
+  return test::spawn(args, {});
 }
 
-void kill_host(pid_t pid) {
-  if (pid <= 0) return;
-  kill(pid, SIGKILL);
-  int status = 0;
-  waitpid(pid, &status, 0);
-}
+void kill_host(pid_t pid) { test::kill_and_reap(pid); }
 
 // ---- the target side ----
 
@@ -127,15 +88,7 @@ struct Recorder {
   }
 };
 
-template <class Pred>
-bool eventually(Pred pred, double seconds) {
-  const auto end = Clock::now() + std::chrono::duration<double>(seconds);
-  while (Clock::now() < end) {
-    if (pred()) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  return pred();
-}
+using test::eventually;
 
 double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
@@ -330,12 +283,9 @@ TEST_F(LinkBadInput, WithAKeyOnlySignedFreshCommandsPass) {
 }  // namespace imp::link
 
 int main(int argc, char** argv) {
-  imp::link::g_self = "/proc/self/exe";
-  char buf[4096];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof(buf) - 1);
-  if (n > 0) imp::link::g_self.assign(buf, static_cast<std::size_t>(n));
+  imp::link::g_self = imp::test::self_path();
   if (argc >= 4 && std::strcmp(argv[1], "--host") == 0) {
-    return imp::link::run_host(std::strtoull(argv[2], nullptr, 0), std::atoi(argv[3]),
+    return imp::test::run_host(std::strtoull(argv[2], nullptr, 0), std::atoi(argv[3]),
                                argc >= 5 ? argv[4] : nullptr);
   }
   ::testing::InitGoogleTest(&argc, argv);

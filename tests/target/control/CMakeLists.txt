@@ -12,6 +12,11 @@ if(NOT IMP_SANITIZE AND NOT IMP_TSAN)
            DEPS imp_control imp_test_alloc_guard LABELS fixed_memory)
   target_compile_definitions(stiffness_fixed_memory_test
                              PRIVATE IMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  imp_test(controller_fixed_memory_test SOURCES controller_fixed_memory_test.cpp
+           DEPS imp_controller imp_test_fixtures imp_test_alloc_guard LABELS fixed_memory
+           TIMEOUT 120)
+  target_compile_definitions(controller_fixed_memory_test
+                             PRIVATE IMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
 imp_benchmark(target_control_bench SOURCES target_control_bench.cpp DEPS imp_control)

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <thread>
 
 #include "shared/dds/convert.hpp"
@@ -61,6 +62,44 @@ TEST(DdsConfig, LoopbackConfigurationIsAcceptedAndAMalformedOneIsRefused) {
     unsetenv("CYCLONEDDS_URI");
   }
   std::remove(path.c_str());
+}
+
+// The shipped deployment configurations are valid Cyclone XML: with their interface and peer
+// swapped for lo/127.0.0.1 (the only ones that exist here) a participant starts on them.
+TEST(DdsConfig, DeploymentConfigurationsAreAccepted) {
+  const char* src = std::getenv("IMP_SOURCE_DIR");
+  ASSERT_NE(src, nullptr);
+  const char* saved = std::getenv("CYCLONEDDS_URI");
+  const std::string keep = saved != nullptr ? saved : "";
+  dds_domainid_t domain = 20;
+  for (const char* name : {"cyclonedds-board.xml", "cyclonedds-pc.xml"}) {
+    std::ifstream in(std::string(src) + "/protocol/dds/" + name);
+    ASSERT_TRUE(in.good()) << name;
+    std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (auto c = xml.find("<!--"); c != std::string::npos; c = xml.find("<!--")) {
+      xml.erase(c, xml.find("-->", c) + 3 - c);  // comments name the addresses too
+    }
+    for (const char* iface : {"\"eth0\"", "\"enp3s0\""}) {
+      const auto at = xml.find(iface);
+      if (at != std::string::npos) xml.replace(at, std::strlen(iface), "\"lo\"");
+    }
+    for (const char* peer : {"192.168.50.1", "192.168.50.2"}) {
+      const auto at = xml.find(peer);
+      if (at != std::string::npos) xml.replace(at, std::strlen(peer), "127.0.0.1");
+    }
+    ASSERT_NE(xml.find("\"lo\""), std::string::npos) << name;
+    ASSERT_EQ(xml.find("192.168."), std::string::npos) << name;
+    const std::string path = "/tmp/imp_dds_" + std::to_string(getpid()) + "_" + name;
+    std::ofstream(path) << xml;
+    setenv("CYCLONEDDS_URI", ("file://" + path).c_str(), 1);
+    EXPECT_NO_THROW({ Participant p(domain++); }) << name;
+    std::remove(path.c_str());
+  }
+  if (saved != nullptr) {
+    setenv("CYCLONEDDS_URI", keep.c_str(), 1);
+  } else {
+    unsetenv("CYCLONEDDS_URI");
+  }
 }
 
 TEST_F(DdsRoundTrip, TopologyReachesALateJoiningReader) {

@@ -92,7 +92,11 @@ PathError build_combined(Vec2 center, double radius, std::span<const double> azi
     if (!std::isfinite(a) || a < 0.0 || a >= kPi) return PathError::kBadParameter;
   }
   std::sort(az.begin(), az.end());
-  const auto on_circle = [&](double a) { return center + radius * Vec2(std::cos(a), std::sin(a)); };
+  // The explicit return type matters: `auto` would return an Eigen expression that refers to
+  // the temporary Vec2.
+  const auto on_circle = [&](double a) -> Vec2 {
+    return center + radius * Vec2(std::cos(a), std::sin(a));
+  };
   // Meridian i runs from angle s_i through the centre to s_i + π. s_0 = az[0]; after an even i
   // the path stands at az[i] + π and the counter-clockwise arc to az[i+1] + π is shorter than π;
   // after an odd i it stands at az[i] and goes on to az[i+1]. The last arc closes the loop.
@@ -127,7 +131,7 @@ PathError build_spiral(Vec2 center, double r0, double r1, double turns, double s
   }
   const int n = static_cast<int>(std::ceil(turns * segments_per_turn));
   if (n > static_cast<int>(kMaxSegments)) return PathError::kTooManySegments;
-  auto at = [&](int i) {
+  auto at = [&](int i) -> Vec2 {
     const double u = static_cast<double>(i) / n;
     const double ang = 2 * kPi * turns * u;
     const double r = r0 + u * (r1 - r0);

@@ -1,0 +1,93 @@
+// imp latency's pieces: percentiles, cyclictest's histogram format, the privilege check, and a
+// short real run when this machine grants SCHED_FIFO and has cyclictest.
+#include "tools/eval/latency.hpp"
+
+#include <gtest/gtest.h>
+
+#include "tools/eval/process.hpp"
+
+namespace imp::eval {
+namespace {
+
+TEST(Latency, PercentilesFromSamplesUseNearestRank) {
+  std::vector<std::int64_t> ns;
+  for (int i = 1; i <= 1000; ++i) ns.push_back(i * 1000);  // 1..1000 µs
+  const LatencyStats s = stats_from_samples_ns(ns, 20000);
+  EXPECT_EQ(s.count, 1000u);
+  EXPECT_DOUBLE_EQ(s.p50_us, 500.0);
+  EXPECT_DOUBLE_EQ(s.p99_us, 990.0);
+  EXPECT_DOUBLE_EQ(s.p999_us, 999.0);
+  EXPECT_DOUBLE_EQ(s.max_us, 1000.0);
+  EXPECT_DOUBLE_EQ(s.min_us, 1.0);
+  EXPECT_NEAR(s.mean_us, 500.5, 1e-9);
+  EXPECT_EQ(s.histogram[500], 1u);
+  EXPECT_EQ(s.overflows, 0u);
+}
+
+TEST(Latency, PercentilesFromHistogramCountOverflowsAsMax) {
+  std::vector<std::uint64_t> h(101, 0);
+  h[10] = 989;
+  h[50] = 10;
+  const LatencyStats s = stats_from_histogram(h, 1, 2500.0, 3.0, 11.0);
+  EXPECT_EQ(s.count, 1000u);
+  EXPECT_DOUBLE_EQ(s.p50_us, 10.0);
+  EXPECT_DOUBLE_EQ(s.p99_us, 50.0);
+  EXPECT_DOUBLE_EQ(s.p999_us, 50.0);
+  const LatencyStats t = stats_from_histogram(h, 20, 2500.0, 3.0, 11.0);
+  EXPECT_DOUBLE_EQ(t.p99_us, 2500.0);  // 20 of 1019 samples are overflows
+}
+
+TEST(Latency, ParsesCyclictestHistfile) {
+  const std::string text =
+      "# Histogram\n000032 000001\n000040 000003\n000045 000390\n000090 000005\n"
+      "# Total: 000000400\n# Min Latencies: 00032\n# Avg Latencies: 00046\n"
+      "# Max Latencies: 02520\n# Histogram Overflows: 00001\n"
+      "# Histogram Overflow at cycle number:\n# Thread 0: 00057\n";
+  const LatencyStats s = parse_cyclictest_histogram(text);
+  EXPECT_EQ(s.count, 400u);
+  EXPECT_DOUBLE_EQ(s.max_us, 2520.0);
+  EXPECT_DOUBLE_EQ(s.min_us, 32.0);
+  EXPECT_DOUBLE_EQ(s.p50_us, 45.0);
+  EXPECT_DOUBLE_EQ(s.p99_us, 90.0);
+  EXPECT_EQ(s.overflows, 1u);
+  EXPECT_THROW((void)parse_cyclictest_histogram("nothing here\n"), std::runtime_error);
+}
+
+TEST(Latency, RejectsOptionsOutOfRange) {
+  LatencyOptions o;
+  o.seconds = 0.1;
+  EXPECT_THROW((void)run_latency(o), std::invalid_argument);
+  o.seconds = 2;
+  o.priority = 100;
+  EXPECT_THROW((void)run_latency(o), std::invalid_argument);
+  o.priority = 80;
+  o.work_us = 4000;
+  EXPECT_THROW((void)run_latency(o), std::invalid_argument);
+}
+
+TEST(Latency, PrivilegeRefusalSaysHowToGrant) {
+  const std::string why = check_realtime_privileges(80);
+  if (why.empty()) GTEST_SKIP() << "this process may use SCHED_FIFO";
+  EXPECT_NE(why.find("setcap cap_sys_nice"), std::string::npos);
+  EXPECT_NE(why.find("rtprio"), std::string::npos);
+}
+
+TEST(Latency, ShortRunMeasuresBothSides) {
+  if (!check_realtime_privileges(10).empty()) GTEST_SKIP() << "no SCHED_FIFO here";
+  if (!program_exists("cyclictest")) GTEST_SKIP() << "cyclictest (rt-tests) not installed";
+  LatencyOptions o;
+  o.seconds = 1.0;
+  o.priority = 10;  // low: a test must not starve the machine
+  const LatencyRun run = run_latency(o);
+  EXPECT_GT(run.loop.wake.count, 150u);
+  EXPECT_GT(run.loop.wake.p50_us, 0.0);
+  EXPECT_GE(run.loop.wake.max_us, run.loop.wake.p99_us);
+  EXPECT_GE(run.loop.compute.p50_us, 20.0);  // the stand-in compute is 20 µs
+  ASSERT_TRUE(run.cyclictest_ran) << run.cyclictest_problem;
+  EXPECT_GT(run.cyclictest.count, 150u);
+  EXPECT_GT(run.p99_ratio, 0.0);
+  EXPECT_NE(format_latency(run, o).find("ratio loop / cyclictest"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace imp::eval

@@ -1,0 +1,83 @@
+// `imp latency`: wake-up latency of a 200 Hz SCHED_FIFO clock_nanosleep loop beside
+// cyclictest (rt-tests) at the same period and priority, run at the same time (docs/latency.md).
+//
+// Wake-up latency = the time the loop thread runs again after clock_nanosleep(TIMER_ABSTIME)
+// minus the deadline it asked for (what cyclictest measures). The loop measured here is
+// run_reference_loop(): the target's tick discipline (absolute-time CLOCK_MONOTONIC sleeps,
+// SCHED_FIFO, mlockall, prefaulted stack, preallocated sample buffer) with a fixed stand-in
+// compute load per tick; it is labelled as such in every output.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "tools/report/json.hpp"
+
+namespace imp::eval {
+
+struct LatencyOptions {
+  double seconds = 10.0;            ///< run length of both measurements [s], 1..3600
+  int priority = 80;                ///< SCHED_FIFO priority, 1..99, the same for both
+  std::int64_t period_us = 5000;    ///< 5 ms = 200 Hz
+  std::int64_t work_us = 20;        ///< stand-in compute per tick (busy loop) [µs]
+  int cpu = -1;                     ///< pin both to this CPU (-1: no pinning)
+  std::string cyclictest = "cyclictest";
+  std::string out_dir;              ///< histograms (CSV, PNG) and results.json; empty: none
+  std::int64_t histogram_max_us = 20000;  ///< latencies above are counted as overflows
+};
+
+/// Percentiles of a latency distribution [µs].
+struct LatencyStats {
+  std::uint64_t count = 0;
+  double p50_us = 0, p99_us = 0, p999_us = 0, max_us = 0, mean_us = 0, min_us = 0;
+  std::uint64_t overflows = 0;        ///< samples above the histogram range
+  std::vector<std::uint64_t> histogram;  ///< 1 µs buckets from 0
+};
+
+/// Percentiles from a histogram of 1 µs buckets (overflows count as `max_us`).
+[[nodiscard]] LatencyStats stats_from_histogram(std::vector<std::uint64_t> histogram,
+                                                std::uint64_t overflows, double max_us,
+                                                double min_us, double mean_us);
+/// Percentiles from raw samples [ns] (nearest-rank on the sorted samples; the histogram is
+/// filled too, up to `histogram_max_us`).
+[[nodiscard]] LatencyStats stats_from_samples_ns(std::vector<std::int64_t> samples_ns,
+                                                 std::int64_t histogram_max_us);
+
+/// Can this process run a SCHED_FIFO thread at `priority`? Empty string when yes, else why
+/// not and how to grant it.
+[[nodiscard]] std::string check_realtime_privileges(int priority);
+
+struct LoopResult {
+  std::string label;  ///< "reference loop (target tick discipline, stand-in compute)"
+  LatencyStats wake;
+  LatencyStats compute;
+  std::uint64_t missed_deadlines = 0;  ///< ticks that started more than a period late
+  std::string notes;                   ///< settings not obtained (mlockall …)
+};
+/// Runs the reference loop for options.seconds. Throws std::runtime_error when SCHED_FIFO
+/// cannot be set.
+[[nodiscard]] LoopResult run_reference_loop(const LatencyOptions& options);
+
+/// Parses cyclictest's --histfile output ("%06d %06d" rows, "# Max Latencies:" …).
+/// Throws std::runtime_error when it has no histogram.
+[[nodiscard]] LatencyStats parse_cyclictest_histogram(const std::string& text);
+
+struct LatencyRun {
+  LoopResult loop;
+  LatencyStats cyclictest;
+  bool cyclictest_ran = false;
+  std::string cyclictest_problem;
+  double p99_ratio = 0.0;  ///< loop p99 / cyclictest p99 (0 when cyclictest did not run)
+  std::vector<std::string> files;
+  std::string plot_message;
+};
+/// Checks privileges and cyclictest, runs both at the same time, writes the outputs.
+/// Throws std::runtime_error with a how-to when privileges or cyclictest are missing.
+[[nodiscard]] LatencyRun run_latency(const LatencyOptions& options);
+
+[[nodiscard]] std::string format_latency(const LatencyRun& run, const LatencyOptions& options);
+[[nodiscard]] report::Json latency_json(const LatencyRun& run, const LatencyOptions& options);
+
+}  // namespace imp::eval

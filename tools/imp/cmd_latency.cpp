@@ -1,0 +1,106 @@
+// `imp latency`: wake-up latency of a 200 Hz SCHED_FIFO loop beside cyclictest at the same
+// period and priority in the same run (docs/latency.md).
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+#include <string>
+
+#include "tools/eval/latency.hpp"
+#include "tools/imp/command.hpp"
+
+namespace imp::cli {
+namespace {
+
+constexpr const char* kHelp =
+    "usage: imp latency --seconds N [--priority P] [options]\n"
+    "\n"
+    "Runs, at the same time and for N seconds, a 200 Hz SCHED_FIFO loop in the target's tick\n"
+    "discipline (absolute-time clock_nanosleep on CLOCK_MONOTONIC, mlockall, prefaulted stack,\n"
+    "a fixed stand-in compute per tick) and cyclictest (rt-tests) at the same period and\n"
+    "priority; prints wake-up latency p50/p99/p99.9/max of both, their ratio and the loop's\n"
+    "compute time. Needs SCHED_FIFO: refuses with a how-to when it cannot have it.\n"
+    "\n"
+    "options:\n"
+    "  --seconds N        run length, 1..3600 (required)\n"
+    "  --priority P       SCHED_FIFO priority of both, 1..99 (default 80)\n"
+    "  --period-us U      period (default 5000 = 200 Hz)\n"
+    "  --work-us W        stand-in compute per tick (default 20)\n"
+    "  --cpu C            pin both to CPU C (default: not pinned)\n"
+    "  --cyclictest PATH  the cyclictest binary (default: cyclictest in PATH)\n"
+    "  --out DIR          write latency_histogram.csv/.png, the cyclictest histogram and\n"
+    "                     results.json (keys: docs/latency.md) to DIR\n"
+    "  --json             print results.json instead of the table\n"
+    "  -h, --help         this text\n";
+
+double parse_number(const std::string& option, const char* text) {
+  char* end = nullptr;
+  const double v = std::strtod(text, &end);
+  if (end == text || *end != '\0' || !std::isfinite(v)) {
+    throw std::invalid_argument(option + ": '" + text + "' is not a number");
+  }
+  return v;
+}
+
+std::int64_t parse_integer(const std::string& option, const char* text) {
+  const double v = parse_number(option, text);
+  if (v != static_cast<double>(static_cast<std::int64_t>(v))) {
+    throw std::invalid_argument(option + ": '" + text + "' is not a whole number");
+  }
+  return static_cast<std::int64_t>(v);
+}
+
+int run_latency(int argc, char** argv) {
+  eval::LatencyOptions o;
+  bool json = false;
+  bool have_seconds = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> const char* {
+      if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "-h" || a == "--help") {
+      std::fputs(kHelp, stdout);
+      return 0;
+    } else if (a == "--seconds") {
+      o.seconds = parse_number(a, value());
+      have_seconds = true;
+    } else if (a == "--priority") {
+      o.priority = static_cast<int>(parse_integer(a, value()));
+    } else if (a == "--period-us") {
+      o.period_us = parse_integer(a, value());
+    } else if (a == "--work-us") {
+      o.work_us = parse_integer(a, value());
+    } else if (a == "--cpu") {
+      o.cpu = static_cast<int>(parse_integer(a, value()));
+    } else if (a == "--cyclictest") {
+      o.cyclictest = value();
+    } else if (a == "--out") {
+      o.out_dir = value();
+    } else if (a == "--json") {
+      json = true;
+    } else {
+      throw std::invalid_argument("unknown option '" + a + "' (imp latency --help)");
+    }
+  }
+  if (!have_seconds) throw std::invalid_argument("--seconds N is required (imp latency --help)");
+  if (!json) {
+    std::fprintf(stderr, "imp latency: measuring for %.0f s (loop and cyclictest together)...\n",
+                 o.seconds);
+  }
+  const eval::LatencyRun run = eval::run_latency(o);
+  if (json) {
+    std::fputs(eval::latency_json(run, o).dump().c_str(), stdout);
+  } else {
+    std::fputs(eval::format_latency(run, o).c_str(), stdout);
+  }
+  return run.cyclictest_ran ? 0 : 1;
+}
+
+const Registrar kRegistrar({"latency", "wake-up latency of a 200 Hz SCHED_FIFO loop vs cyclictest",
+                            &run_latency});
+
+}  // namespace
+}  // namespace imp::cli

@@ -50,6 +50,8 @@ constexpr const char* kHelp =
     "                       socket: with --can-socket it is an error)\n"
     "  --quiet              no progress lines\n"
     "  --print-scenario     print the scenario as TOML (every key) and exit\n"
+    "  --print-reference    print the reference of every scenario key (Markdown, as in\n"
+    "                       docs/scenarios.md) and exit; needs no --scenario\n"
     "  -h, --help           this text\n";
 
 double parse_number(const char* option, const char* text) {
@@ -103,6 +105,9 @@ int run_sim(int argc, char** argv) {
       quiet = true;
     } else if (a == "--print-scenario") {
       print_scenario = true;
+    } else if (a == "--print-reference") {
+      std::fputs(sim::scenario_reference_markdown().c_str(), stdout);
+      return 0;
     } else {
       throw std::invalid_argument("unknown option '" + a + "' (imp sim --help lists them)");
     }

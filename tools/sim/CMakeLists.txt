@@ -3,7 +3,7 @@
 # simulation. MuJoCo stays a private dependency (its headers are only in world.cpp).
 imp_library(imp_sim
   SOURCES scenario.cpp balloon.cpp renderer.cpp world.cpp ground_truth.cpp actuators.cpp
-          simulation.cpp gravity_hold.cpp realtime.cpp
+          simulation.cpp gravity_hold.cpp realtime.cpp truth.cpp
   DEPS imp_config imp_host_camera imp_bus imp_can_codec Eigen3::Eigen
   PRIVATE_DEPS imp_robot mujoco::mujoco Threads::Threads)
 target_compile_definitions(imp_sim PRIVATE

@@ -63,6 +63,56 @@ Dent Balloon::dent(const ContactState& contact, double radius_m) const {
   return d;
 }
 
+SurfacePoint Balloon::surface_point(const Eigen::Vector3d& direction_base, double t_s,
+                                    const Dent& dent) const {
+  const double len = direction_base.norm();
+  const Eigen::Vector3d w = len > 1e-300 ? Eigen::Vector3d(direction_base / len)
+                                         : Eigen::Vector3d::UnitZ();
+  const double R = radius_m(t_s);
+  const double cos_gamma = std::clamp(w.dot(dent.direction_base), -1.0, 1.0);
+  const double r = dented_radius_m(dent, R, cos_gamma);
+  SurfacePoint out;
+  out.point_base_m = center_ + r * w;
+  out.distance_m = r;
+  out.normal_base = w;
+  if (dent.depth_m <= 0.0) return out;
+  const double gamma = std::acos(cos_gamma);
+  const double sin_gamma = std::sin(gamma);
+  const double x = gamma / dent.angular_radius_rad;
+  if (x >= 1.0 || sin_gamma < 1e-12) return out;
+  // f(p) = |p − c| − r(γ(p)), r(γ) = R − D·b(γ/γ_w), b(x) = (1 − x²)²:
+  //   ∇f = ω − r'(γ)·∇γ,  ∇γ = −(a − cos γ·ω) / (|p − c|·sin γ),  r'(γ) = 4D·x(1 − x²)/γ_w.
+  const double dr_dgamma = 4.0 * dent.depth_m * x * (1.0 - x * x) / dent.angular_radius_rad;
+  const Eigen::Vector3d grad =
+      w + dr_dgamma * (dent.direction_base - cos_gamma * w) / (r * sin_gamma);
+  out.normal_base = grad.normalized();
+  return out;
+}
+
+std::optional<SurfacePoint> Balloon::ray_hit(const Eigen::Vector3d& origin_base_m,
+                                             const Eigen::Vector3d& direction_base,
+                                             double t_s) const {
+  const double R = radius_m(t_s);
+  const Eigen::Vector3d oc = origin_base_m - center_;
+  const double a = direction_base.squaredNorm();
+  if (!(a > 0.0)) return std::nullopt;
+  const double b = direction_base.dot(oc);
+  const double disc = b * b - a * (oc.squaredNorm() - R * R);
+  if (disc < 0.0) return std::nullopt;
+  const double sq = std::sqrt(disc);
+  for (const double s : {(-b - sq) / a, (-b + sq) / a}) {
+    if (s <= 0.0) continue;
+    const Eigen::Vector3d p = origin_base_m + s * direction_base;
+    if (p.z() < center_.z()) return std::nullopt;  // the nearest sphere point is below the dome
+    SurfacePoint out;
+    out.point_base_m = p;
+    out.normal_base = (p - center_) / R;
+    out.distance_m = R;
+    return out;
+  }
+  return std::nullopt;
+}
+
 double dented_radius_m(const Dent& dent, double radius_m, double cos_gamma) {
   if (dent.depth_m <= 0.0) return radius_m;
   const double gamma = std::acos(std::clamp(cos_gamma, -1.0, 1.0));

@@ -15,6 +15,8 @@
 // contact with it (the table itself is not a contact body in the simulation).
 #pragma once
 
+#include <optional>
+
 #include <Eigen/Core>
 
 #include "tools/sim/scenario.hpp"
@@ -40,6 +42,13 @@ struct Dent {
   double angular_radius_rad = 0.3;                            ///< γ_w
 };
 
+/// A point of the true balloon surface with its outward unit normal (base frame).
+struct SurfacePoint {
+  Eigen::Vector3d point_base_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d normal_base = Eigen::Vector3d::UnitZ();
+  double distance_m = 0.0;  ///< |point − centre|: R(t), less the dent where there is one
+};
+
 class Balloon {
  public:
   explicit Balloon(const ObjectConfig& config);
@@ -55,6 +64,20 @@ class Balloon {
                                      const Eigen::Vector3d& v_tip_base_m_s, double t_s) const;
   /// The rendered dent that goes with a contact state at radius R.
   [[nodiscard]] Dent dent(const ContactState& contact, double radius_m) const;
+
+  /// The exact surface the renderer draws, along the direction ω from the centre (normalised
+  /// here; a zero ω gives the pole) at time t, dented by `dent` (default: no dent; a log gives
+  /// the dent of a time as dent(step.contact, R)). The normal is the gradient of
+  /// |p − c| − r(ω): ω itself away from a dent. Directions below the base plane (ω_z < 0) are
+  /// answered too although that part of the sphere is not the dome.
+  [[nodiscard]] SurfacePoint surface_point(const Eigen::Vector3d& direction_base, double t_s,
+                                           const Dent& dent = Dent{}) const;
+  /// The first point where the ray origin + s·direction (s > 0) meets the undented dome
+  /// (the sphere above the base plane) at time t; nullopt if it misses. For the evaluation of
+  /// a measured depth pixel against the true surface.
+  [[nodiscard]] std::optional<SurfacePoint> ray_hit(const Eigen::Vector3d& origin_base_m,
+                                                    const Eigen::Vector3d& direction_base,
+                                                    double t_s) const;
 
   [[nodiscard]] const Eigen::Vector3d& center_base_m() const { return center_; }
   [[nodiscard]] const ObjectConfig& config() const { return config_; }

@@ -1,0 +1,15 @@
+# Tests of tools/sim: scenario files, the balloon and its contact, the renderer against analytic
+# geometry, the MuJoCo world, actuator emulation over the Unix-socket CAN backend, the stepped
+# simulation and its ground-truth log; the speed benchmark.
+imp_test(sim_scenario_test SOURCES scenario_test.cpp DEPS imp_sim TIMEOUT 60)
+target_compile_definitions(sim_scenario_test PRIVATE IMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+imp_test(sim_balloon_test SOURCES balloon_test.cpp DEPS imp_sim TIMEOUT 60)
+imp_test(sim_renderer_test SOURCES renderer_test.cpp DEPS imp_sim TIMEOUT 120)
+# MuJoCo in the loop: native only, as the robot model's MuJoCo cross-check.
+imp_test(sim_world_test SOURCES world_test.cpp DEPS imp_sim imp_robot LABELS unit native_only
+         TIMEOUT 120)
+imp_test(sim_actuators_test SOURCES actuators_test.cpp DEPS imp_sim imp_bus
+         LABELS unit native_only TIMEOUT 60)
+imp_test(sim_simulation_test SOURCES simulation_test.cpp DEPS imp_sim LABELS unit native_only
+         TIMEOUT 120)
+imp_benchmark(sim_bench SOURCES sim_bench.cpp DEPS imp_sim)

@@ -1,0 +1,69 @@
+// Speed of the simulator (issue: render ≥ 60 frames/s at 640×480 with the robot in view on one
+// core; a 20 s stepped run with the camera at 30 Hz and physics at 1 kHz ≥ 5× faster than real
+// time). Prints ms per frame and the real-time factor; run it, do not time it in a unit test:
+//   build/<dir>/tests/tools/sim/sim_bench --benchmark_repetitions=3
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+
+#include "tools/sim/renderer.hpp"
+#include "tools/sim/simulation.hpp"
+#include "tools/sim/world.hpp"
+
+namespace {
+
+using namespace imp::sim;
+
+// One frame of the paper's scene at 640×480: balloon, platform, room and the arm at its
+// starting pose in front of the balloon, with the full sensor model (noise, holes, dropouts).
+void BM_RenderFrameWithRobot(benchmark::State& state) {
+  Scenario sc;
+  sc.camera.noise.enabled = state.range(0) != 0;
+  World world(sc);
+  Renderer renderer(sc.camera, sc.object, sc.scene);
+  SceneState scene;
+  world.scene_state(scene);
+  imp::host::RgbdFrame frame;
+  FrameGroundTruth truth;
+  std::uint64_t seq = 0;
+  for (auto _ : state) {
+    scene.radius_m = 0.10 + 0.0001 * static_cast<double>(seq % 100);
+    renderer.render(scene, seq++, frame, truth);
+    benchmark::DoNotOptimize(frame.depth.data());
+  }
+  state.counters["robot_px"] = static_cast<double>(truth.robot_pixels);
+  state.counters["object_px"] = static_cast<double>(truth.object_pixels);
+  state.counters["frames_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_RenderFrameWithRobot)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
+
+// One physics step of the arm (no camera).
+void BM_PhysicsStep(benchmark::State& state) {
+  Scenario sc;
+  World world(sc);
+  for (auto _ : state) world.step();
+}
+BENCHMARK(BM_PhysicsStep)->Unit(benchmark::kMicrosecond);
+
+// The 20 s stepped run of the paper's scenario: 20 000 physics steps, 600 camera frames, no
+// perception, no log. realtime_factor = simulated seconds / wall seconds.
+void BM_SteppedRun20s(benchmark::State& state) {
+  Scenario sc;
+  sc.run.duration_s = 20.0;
+  double wall = 0.0;
+  for (auto _ : state) {
+    Simulation sim(sc);
+    const auto t0 = std::chrono::steady_clock::now();
+    sim.run();
+    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    benchmark::DoNotOptimize(sim.frames_rendered());
+  }
+  state.counters["realtime_factor"] =
+      20.0 * static_cast<double>(state.iterations()) / wall;
+}
+BENCHMARK(BM_SteppedRun20s)->Iterations(1)->Unit(benchmark::kSecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

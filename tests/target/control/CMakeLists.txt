@@ -23,3 +23,9 @@ imp_benchmark(target_control_bench SOURCES target_control_bench.cpp DEPS imp_con
 if(TARGET target_control_bench)
   target_compile_definitions(target_control_bench PRIVATE IMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+imp_benchmark(controller_bench SOURCES controller_bench.cpp
+              DEPS imp_controller imp_test_fixtures)
+if(TARGET controller_bench)
+  target_compile_definitions(controller_bench PRIVATE IMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

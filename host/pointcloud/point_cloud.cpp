@@ -1,6 +1,9 @@
 #include "host/pointcloud/point_cloud.hpp"
 
 #include <algorithm>
+#include <array>
+#include <string_view>
+#include <utility>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -36,6 +39,14 @@ void bind(config::Section& s, PointCloudConfig& c) {
   s.number("outlier_stddev_mul", c.outlier_stddev_mul, {0.0, 100.0}, "",
            "a point is an outlier when its mean k-neighbour distance exceeds the cloud's mean "
            "by this many standard deviations");
+  static constexpr std::array<std::pair<PointCloudConfig::OutlierSearch, std::string_view>, 2>
+      kSearches{{{PointCloudConfig::OutlierSearch::kGrid, "grid"},
+                 {PointCloudConfig::OutlierSearch::kKdTree, "kdtree"}}};
+  s.enumeration("outlier_search", c.outlier_search, kSearches,
+                "neighbour search of the outlier removal: grid (hash grid, fast) or kdtree (PCL's "
+                "StatisticalOutlierRemoval, exact k nearest)");
+  s.number("outlier_cell_m", c.outlier_cell_m, {0.0, 1.0}, "m",
+           "cell size of the grid search (0: twice voxel_size_m, 6 mm without voxels)");
   s.number("contour_falloff_px", c.contour_falloff_px, {0.0, 1000.0}, "px",
            "distance from the mask contour at which a point's weight reaches 1 (0: all 1)");
   s.number("min_weight", c.min_weight, {0.0, 1.0}, "",
@@ -56,9 +67,119 @@ struct PointCloudBuilder::Impl {
   std::vector<float> voxel_best_d2;       // squared distance of the representative to the centroid
   std::vector<std::uint32_t> voxel_pixel;
   pcl::Indices kept;
+  // Grid outlier search: cell of each point, cell start offsets, points ordered by cell.
+  std::vector<std::uint32_t> point_cell, start, fill, order;
+  std::vector<float> d2;
+  std::vector<float> mean_distance;
+
+  void grid_outliers(const pcl::PointCloud<pcl::PointXYZ>& cloud, double cell, std::size_t k,
+                     double stddev_mul);
   pcl::VoxelGrid<pcl::PointXYZ> grid;
   pcl::StatisticalOutlierRemoval<pcl::PointXYZ> sor;
 };
+
+// Statistical outlier removal with the neighbours searched in a grid (see the header): the points
+// are counting-sorted into the dense cells of their bounding box; each point's neighbours are
+// gathered ring by ring of cells around its own until k of them are certainly the nearest (ring
+// r covers every point within r cells) or kMaxRings rings are searched (the missing ones then
+// count as that far). Fills m.kept with the inliers' indices, in order.
+void PointCloudBuilder::Impl::grid_outliers(const pcl::PointCloud<pcl::PointXYZ>& cloud,
+                                            double cell, std::size_t k, double stddev_mul) {
+  constexpr int kMaxRings = 4;
+  constexpr std::int64_t kMaxCells = std::int64_t{1} << 22;
+  const std::size_t n = cloud.size();
+  Eigen::Vector3f lo = cloud[0].getVector3fMap();
+  Eigen::Vector3f hi = lo;
+  for (const auto& p : cloud) {
+    lo = lo.cwiseMin(p.getVector3fMap());
+    hi = hi.cwiseMax(p.getVector3fMap());
+  }
+  // Coarser cells if the box would need too many (a cloud spread over metres).
+  std::array<std::int64_t, 3> dims{};
+  for (;;) {
+    for (int a = 0; a < 3; ++a) {
+      dims[static_cast<std::size_t>(a)] = static_cast<std::int64_t>((hi(a) - lo(a)) / cell) + 1;
+    }
+    if (dims[0] * dims[1] * dims[2] <= kMaxCells) break;
+    cell *= 2.0;
+  }
+  const auto inv = static_cast<float>(1.0 / cell);
+  auto coord = [&](float v, int a) {
+    return std::clamp(static_cast<std::int64_t>((v - lo(a)) * inv), std::int64_t{0},
+                      dims[static_cast<std::size_t>(a)] - 1);
+  };
+  auto cell_of = [&](std::int64_t i, std::int64_t j, std::int64_t l) {
+    return static_cast<std::size_t>((l * dims[1] + j) * dims[0] + i);
+  };
+  const auto cells = static_cast<std::size_t>(dims[0] * dims[1] * dims[2]);
+  start.assign(cells + 1, 0);
+  point_cell.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& p = cloud[i];
+    point_cell[i] = static_cast<std::uint32_t>(cell_of(coord(p.x, 0), coord(p.y, 1), coord(p.z, 2)));
+    ++start[point_cell[i] + 1];
+  }
+  for (std::size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
+  order.resize(n);
+  fill.assign(start.begin(), start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) order[fill[point_cell[i]]++] = static_cast<std::uint32_t>(i);
+
+  mean_distance.resize(n);
+  const auto cell_f = static_cast<float>(cell);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3f p = cloud[i].getVector3fMap();
+    const std::int64_t ci = coord(p.x(), 0);
+    const std::int64_t cj = coord(p.y(), 1);
+    const std::int64_t cl = coord(p.z(), 2);
+    d2.clear();
+    int rings = 0;
+    for (int r = 0; r <= kMaxRings; ++r) {
+      // The shell of cells at Chebyshev distance exactly r.
+      for (std::int64_t l = cl - r; l <= cl + r; ++l) {
+        if (l < 0 || l >= dims[2]) continue;
+        for (std::int64_t j = cj - r; j <= cj + r; ++j) {
+          if (j < 0 || j >= dims[1]) continue;
+          const bool face = std::abs(l - cl) == r || std::abs(j - cj) == r;
+          const std::int64_t step = face ? 1 : 2 * std::max<std::int64_t>(r, 1);
+          for (std::int64_t ii = ci - r; ii <= ci + r; ii += step) {
+            if (ii < 0 || ii >= dims[0]) continue;
+            const std::size_t c = cell_of(ii, j, l);
+            for (std::uint32_t q = start[c]; q < start[c + 1]; ++q) {
+              if (order[q] == i) continue;
+              d2.push_back((p - cloud[order[q]].getVector3fMap()).squaredNorm());
+            }
+          }
+        }
+      }
+      rings = r;
+      // Every point within r cells of p has been seen: enough certain neighbours?
+      const float reach2 = (static_cast<float>(r) * cell_f) * (static_cast<float>(r) * cell_f);
+      const auto certain = static_cast<std::size_t>(
+          std::count_if(d2.begin(), d2.end(), [&](float d) { return d <= reach2; }));
+      if (certain >= k) break;
+    }
+    const std::size_t found = std::min(k, d2.size());
+    std::nth_element(d2.begin(), d2.begin() + static_cast<std::ptrdiff_t>(found - (found > 0)),
+                     d2.end());
+    std::sort(d2.begin(), d2.begin() + static_cast<std::ptrdiff_t>(found));
+    double sum = 0.0;
+    const float cap = static_cast<float>(rings) * cell_f;
+    for (std::size_t j = 0; j < found; ++j) sum += std::min(std::sqrt(d2[j]), std::max(cap, 0.0F));
+    sum += static_cast<double>(k - found) * cap;  // unseen neighbours: at least that far
+    mean_distance[i] = static_cast<float>(sum / static_cast<double>(k));
+  }
+  double mean = 0.0;
+  for (const float d : mean_distance) mean += d;
+  mean /= static_cast<double>(n);
+  double var = 0.0;
+  for (const float d : mean_distance) var += (d - mean) * (d - mean);
+  const double stddev = std::sqrt(var / static_cast<double>(n > 1 ? n - 1 : 1));
+  const double threshold = mean + stddev_mul * stddev;
+  kept.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (mean_distance[i] <= threshold) kept.push_back(static_cast<pcl::index_t>(i));
+  }
+}
 
 PointCloudBuilder::PointCloudBuilder(const PointCloudConfig& config) : config_(config) {
   const auto& c = config_;
@@ -75,6 +196,8 @@ PointCloudBuilder::PointCloudBuilder(const PointCloudConfig& config) : config_(c
   require(std::isfinite(c.contour_falloff_px) && c.contour_falloff_px >= 0.0,
           "contour_falloff_px", "must be >= 0");
   require(c.min_weight >= 0.0 && c.min_weight <= 1.0, "min_weight", "expected [0, 1]");
+  require(std::isfinite(c.outlier_cell_m) && c.outlier_cell_m >= 0.0, "outlier_cell_m",
+          "must be >= 0 (0: twice voxel_size_m)");
   impl_ = std::make_unique<Impl>();
   if (c.voxel_size_m > 0.0) {
     const auto leaf = static_cast<float>(c.voxel_size_m);
@@ -209,8 +332,16 @@ PointCloudStats PointCloudBuilder::build(const RgbdFrame& frame, const Mask& mas
   m.kept.clear();
   const auto count = cloud->size();
   if (c.outlier_neighbours > 0 && count > static_cast<std::size_t>(c.outlier_neighbours)) {
-    m.sor.setInputCloud(cloud);
-    m.sor.filter(m.kept);
+    if (c.outlier_search == PointCloudConfig::OutlierSearch::kKdTree) {
+      m.sor.setInputCloud(cloud);
+      m.sor.filter(m.kept);
+    } else {
+      const double cell = c.outlier_cell_m > 0.0
+                              ? c.outlier_cell_m
+                              : (c.voxel_size_m > 0.0 ? 2.0 * c.voxel_size_m : 0.006);
+      m.grid_outliers(*cloud, cell, static_cast<std::size_t>(c.outlier_neighbours),
+                      c.outlier_stddev_mul);
+    }
   } else {
     m.kept.resize(count);
     for (std::size_t i = 0; i < count; ++i) m.kept[i] = static_cast<pcl::index_t>(i);

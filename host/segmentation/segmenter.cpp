@@ -81,6 +81,21 @@ void require(bool ok, const std::string& field, const std::string& what) {
   if (!ok) throw std::invalid_argument("SegmentationConfig." + field + ": " + what);
 }
 
+// The image GrabCut and the refinement see. kChroma: CIE Lab with the lightness replaced by a
+// constant, so that shading (the balloon's rim is darker than its lit side) does not separate the
+// object from itself; the Gaussian models are then flat along that axis for both sides alike.
+void to_features(const cv::Mat& bgr, cv::Mat& out, SegmentationConfig::ColourSpace space) {
+  if (space == SegmentationConfig::ColourSpace::kBgr) {
+    bgr.copyTo(out);
+    return;
+  }
+  cv::cvtColor(bgr, out, cv::COLOR_BGR2Lab);
+  for (int y = 0; y < out.rows; ++y) {
+    auto* p = out.ptr<std::uint8_t>(y);
+    for (int x = 0; x < out.cols; ++x) p[3 * x] = 128;
+  }
+}
+
 cv::Mat disc(double radius_px) {
   const int r = std::max(0, static_cast<int>(std::lround(radius_px)));
   return cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1));
@@ -124,14 +139,21 @@ void bind(config::Section& s, SegmentationPrior& p) {
 }
 
 void bind(config::Section& s, SegmentationConfig& c) {
+  static constexpr std::array<std::pair<SegmentationConfig::ColourSpace, std::string_view>, 2>
+      kSpaces{{{SegmentationConfig::ColourSpace::kChroma, "chroma"},
+               {SegmentationConfig::ColourSpace::kBgr, "bgr"}}};
+  s.enumeration("colour_space", c.colour_space, kSpaces,
+                "what the colour models see: chroma (CIE Lab a, b: insensitive to shading) or bgr");
   s.integer_as("downsample", c.downsample, {1, 16}, "coarse level = full resolution / downsample");
-  s.integer_as("iterations", c.iterations, {1, 20}, "coarse GrabCut iterations per tracked frame");
   s.integer_as("initial_iterations", c.initial_iterations, {1, 50},
                "coarse GrabCut iterations when initialising from the prior");
   s.number("sure_foreground_margin_px", c.sure_foreground_margin_px, {0.0, 200.0}, "px",
            "the previous mask eroded by this is sure object");
   s.number("search_margin_px", c.search_margin_px, {1.0, 400.0}, "px",
            "beyond the previous mask dilated by this is sure background");
+  s.number("reacquire_margin_px", c.reacquire_margin_px, {0.0, 1000.0}, "px",
+           "pixels this close to the previous mask whose depth passes the gate stay probable "
+           "background (re-acquires parts the arm had cut off; 0: off)");
   s.number("near_margin_m", c.near_margin_m, {0.0, 10.0}, "m",
            "nearer than the object's near depth minus this is background (the robot)");
   s.number("far_margin_m", c.far_margin_m, {0.0, 10.0}, "m",
@@ -156,6 +178,7 @@ struct Segmenter::Impl {
   explicit Impl(const SegmentationConfig& c)
       : fg_kernel(disc(c.sure_foreground_margin_px / c.downsample)),
         search_kernel(disc(c.search_margin_px / c.downsample)),
+        reacquire_kernel(disc(c.reacquire_margin_px / c.downsample)),
         band_kernel(cv::getStructuringElement(
             cv::MORPH_RECT, cv::Size(2 * static_cast<int>(std::lround(c.refine_band_px)) + 1,
                                      2 * static_cast<int>(std::lround(c.refine_band_px)) + 1))) {}
@@ -165,6 +188,8 @@ struct Segmenter::Impl {
   // Full-resolution refinement of the coarse result into `mask` (CV_8U 0/255, full size).
   void refine(const SegmentationConfig& c, const RgbdFrame& frame, const cv::Mat& bgr,
               const cv::Mat& depth);
+  // Re-learns the colour models from this frame's result (for the next frame's frozen cut).
+  void learn_models(const SegmentationConfig& c);
   // Keeps the largest component (and those ≥ fraction of it) of `mask`; returns the area.
   std::size_t keep_components(double fraction);
   void update_depth_gate(const SegmentationConfig& c, const RgbdFrame& frame);
@@ -174,7 +199,8 @@ struct Segmenter::Impl {
     return z >= gate_near_m && z <= gate_far_m;
   }
 
-  cv::Mat fg_kernel, search_kernel, band_kernel;
+  cv::Mat fg_kernel, search_kernel, reacquire_kernel, band_kernel;
+  cv::Mat reacquire, learn;
   bool tracking = false;
   int width = 0;
   int height = 0;
@@ -184,6 +210,7 @@ struct Segmenter::Impl {
   double gate_far_m = 0.0;
   cv::Rect work;  // the coarse region GrabCut runs on
 
+  cv::Mat coarse_colour, roi_features;
   cv::Mat coarse_bgr, coarse_depth, trimap, bgd_model, fgd_model;
   cv::Mat prev_coarse, sure_fg, search, coarse_fg, coarse_unsure, coarse_any;
   cv::Mat up, unsure_up, dilated, eroded, score, smoothed, labels, stats, centroids;
@@ -232,6 +259,17 @@ bool Segmenter::Impl::build_trimap(const SegmentationConfig& c, const CameraMode
     cv::erode(prev_coarse, sure_fg, fg_kernel);
     cv::dilate(prev_coarse, search, search_kernel);
     trimap.setTo(cv::GC_BGD);
+    if (c.reacquire_margin_px > c.search_margin_px) {
+      cv::dilate(prev_coarse, reacquire, reacquire_kernel);
+      for (int y = 0; y < ch; ++y) {
+        auto* t = trimap.ptr<std::uint8_t>(y);
+        const auto* r = reacquire.ptr<std::uint8_t>(y);
+        const auto* d = coarse_depth.ptr<std::uint16_t>(y);
+        for (int x = 0; x < cw; ++x) {
+          if (r[x] && d[x] != 0 && depth_ok(d[x], cam.depth_unit_m)) t[x] = cv::GC_PR_BGD;
+        }
+      }
+    }
     trimap.setTo(cv::GC_PR_BGD, search);
     trimap.setTo(cv::GC_PR_FGD, prev_coarse);
     trimap.setTo(cv::GC_FGD, sure_fg);
@@ -283,27 +321,17 @@ bool Segmenter::Impl::build_trimap(const SegmentationConfig& c, const CameraMode
 void Segmenter::Impl::refine(const SegmentationConfig& c, const RgbdFrame& frame,
                              const cv::Mat& bgr, const cv::Mat& depth) {
   mask.setTo(0);
-  // Coarse pixels GrabCut was free to label (GC_PR_BGD = 2, GC_PR_FGD = 3: bit 1 set) are
-  // re-decided at full resolution, as is a band around the coarse contour: thin parts of the
-  // object (a crescent between the arm and the rim) do not survive the coarse level's smoothing.
-  coarse_unsure.create(trimap.size(), CV_8UC1);
-  bool any_object = false;
-  for (int y = 0; y < trimap.rows; ++y) {
-    const auto* t = trimap.ptr<std::uint8_t>(y);
-    auto* u = coarse_unsure.ptr<std::uint8_t>(y);
-    for (int x = 0; x < trimap.cols; ++x) {
-      u[x] = (t[x] & 2) ? 255 : 0;
-      any_object = any_object || (t[x] & 1);
-    }
-  }
-  if (!any_object) return;
+  // The coarse graph cut decides the interior; a band of ±refine_band_px around its (upsampled)
+  // contour is re-decided pixel by pixel at full resolution, and so is every pixel the cut was
+  // free to give to the object but gave to the background (GC_PR_BGD): thin parts of the object
+  // (a crescent between the arm and the rim) are mixed pixels at the coarse level and lost there.
+  if (cv::countNonZero(coarse_fg) == 0) return;
+  cv::compare(trimap, cv::GC_BGD, coarse_any, cv::CMP_NE);
+  const cv::Rect coarse_box = cv::boundingRect(coarse_any);
   fg_colour.load(fgd_model);
   bg_colour.load(bgd_model);
 
-  // Work in the bounding box of the object and unsure coarse pixels, grown by the band and the
-  // smoothing's reach.
-  cv::bitwise_or(coarse_fg, coarse_unsure, coarse_any);
-  const cv::Rect coarse_box = cv::boundingRect(coarse_any);
+  // Work in the bounding box of the coarse object, grown by the band and the smoothing's reach.
   const int grow = static_cast<int>(std::ceil(c.refine_band_px + 3.0 * c.refine_smoothing_px)) +
                    static_cast<int>(std::ceil(std::max(sx, sy))) + 2;
   cv::Rect roi(static_cast<int>(std::floor(coarse_box.x * sx)) - grow,
@@ -313,16 +341,18 @@ void Segmenter::Impl::refine(const SegmentationConfig& c, const RgbdFrame& frame
   roi &= cv::Rect(0, 0, width, height);
 
   cv::resize(coarse_fg, up, cv::Size(width, height), 0.0, 0.0, cv::INTER_LINEAR);
+  cv::compare(trimap, cv::GC_PR_BGD, coarse_unsure, cv::CMP_EQ);
   cv::resize(coarse_unsure, unsure_up, cv::Size(width, height), 0.0, 0.0, cv::INTER_NEAREST);
-  const cv::Mat up_roi = up(roi);
   const cv::Mat unsure_roi = unsure_up(roi);
+  const cv::Mat up_roi = up(roi);
   cv::threshold(up_roi, up_roi, 127.0, 255.0, cv::THRESH_BINARY);
   cv::dilate(up_roi, dilated, band_kernel);
   cv::erode(up_roi, eroded, band_kernel);
   score.create(roi.size(), CV_32FC1);
+  to_features(bgr(roi), roi_features, c.colour_space);
   const double unit = frame.camera.depth_unit_m;
   for (int y = 0; y < roi.height; ++y) {
-    const auto* px = bgr.ptr<std::uint8_t>(roi.y + y) + 3 * roi.x;
+    const auto* px = roi_features.ptr<std::uint8_t>(y);
     const auto* d = depth.ptr<std::uint16_t>(roi.y + y) + roi.x;
     const auto* object = up_roi.ptr<std::uint8_t>(y);
     const auto* in = eroded.ptr<std::uint8_t>(y);
@@ -330,7 +360,7 @@ void Segmenter::Impl::refine(const SegmentationConfig& c, const RgbdFrame& frame
     const auto* unsure = unsure_roi.ptr<std::uint8_t>(y);
     auto* s = score.ptr<float>(y);
     for (int x = 0; x < roi.width; ++x) {
-      const bool in_band = unsure[x] || (near[x] && !in[x]);
+      const bool in_band = (near[x] && !in[x]) || (unsure[x] && !object[x]);
       if (!in_band || !depth_ok(d[x], unit)) {
         s[x] = object[x] && depth_ok(d[x], unit) ? kSureScore : -kSureScore;
       } else {
@@ -356,6 +386,34 @@ void Segmenter::Impl::refine(const SegmentationConfig& c, const RgbdFrame& frame
       out[x] = (sm[x] > 0.0F && depth_ok(d[x], unit)) ? Mask::kObject : Mask::kBackground;
     }
   }
+}
+
+void Segmenter::Impl::learn_models(const SegmentationConfig& c) {
+  // The result at the coarse level as sure labels: one GrabCut iteration on it learns the GMMs
+  // from exactly these labels (its cut then changes nothing; its labels are discarded).
+  cv::resize(mask, prev_coarse, coarse_bgr.size(), 0.0, 0.0, cv::INTER_AREA);
+  const cv::Rect box = cv::boundingRect(prev_coarse > 127);
+  if (box.area() == 0) return;
+  const int margin = std::max(4, static_cast<int>(std::lround(c.search_margin_px / c.downsample)));
+  const cv::Rect rect =
+      cv::Rect(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin) &
+      cv::Rect(0, 0, coarse_bgr.cols, coarse_bgr.rows);
+  learn.create(coarse_bgr.size(), CV_8UC1);
+  int object = 0;
+  int background = 0;
+  for (int y = rect.y; y < rect.y + rect.height; ++y) {
+    const auto* p = prev_coarse.ptr<std::uint8_t>(y);
+    auto* l = learn.ptr<std::uint8_t>(y);
+    for (int x = rect.x; x < rect.x + rect.width; ++x) {
+      const bool fg = p[x] > 127;
+      l[x] = fg ? cv::GC_FGD : cv::GC_BGD;
+      object += fg;
+      background += !fg;
+    }
+  }
+  if (object < 4 * kComponents || background < 4 * kComponents) return;  // keep the old models
+  cv::Mat learn_roi = learn(rect);
+  cv::grabCut(coarse_bgr(rect), learn_roi, cv::Rect(), bgd_model, fgd_model, 1, cv::GC_EVAL);
 }
 
 std::size_t Segmenter::Impl::keep_components(double fraction) {
@@ -417,10 +475,10 @@ void Segmenter::Impl::update_depth_gate(const SegmentationConfig& c, const RgbdF
 Segmenter::Segmenter(const SegmentationConfig& config) : config_(config) {
   const auto& c = config_;
   require(c.downsample >= 1 && c.downsample <= 16, "downsample", "expected 1..16");
-  require(c.iterations >= 1, "iterations", "expected at least 1");
   require(c.initial_iterations >= 1, "initial_iterations", "expected at least 1");
   require(c.sure_foreground_margin_px >= 0.0, "sure_foreground_margin_px", "must be >= 0");
   require(c.search_margin_px > 0.0, "search_margin_px", "must be > 0");
+  require(c.reacquire_margin_px >= 0.0, "reacquire_margin_px", "must be >= 0");
   require(c.near_margin_m >= 0.0 && c.far_margin_m >= 0.0, "near_margin_m/far_margin_m",
           "must be >= 0");
   require(c.depth_quantile >= 0.0 && c.depth_quantile < 0.5, "depth_quantile", "expected [0, 0.5)");
@@ -477,12 +535,17 @@ SegmentationResult Segmenter::segment(const RgbdFrame& frame, Mask& out) {
   const cv::Size coarse(w / c.downsample, h / c.downsample);
   m.sx = static_cast<double>(w) / coarse.width;
   m.sy = static_cast<double>(h) / coarse.height;
-  cv::resize(bgr, m.coarse_bgr, coarse, 0.0, 0.0, cv::INTER_AREA);
+  cv::resize(bgr, m.coarse_colour, coarse, 0.0, 0.0, cv::INTER_AREA);
+  to_features(m.coarse_colour, m.coarse_bgr, c.colour_space);
   cv::resize(depth, m.coarse_depth, coarse, 0.0, 0.0, cv::INTER_NEAREST);
 
   SegmentationResult result;
   const bool initialising = !m.tracking;
-  // Initialisation: one pass from the prior, then one tracking pass on the same frame.
+  // Initialisation: one pass from the prior (GrabCut learns the colour models from scratch),
+  // then one tracking pass on the same frame. Tracking passes cut with the colour models learnt
+  // from the previous result, frozen: re-learning them from labels seeded by the previous mask
+  // would teach the background model the colour of every part of the object the previous mask
+  // missed (a part the arm had cut off), and the cut would never give it back.
   const int passes = initialising ? 2 : 1;
   std::size_t area = 0;
   for (int pass = 0; pass < passes; ++pass) {
@@ -497,23 +560,34 @@ SegmentationResult Segmenter::segment(const RgbdFrame& frame, Mask& out) {
       area = 0;
       break;
     }
-    cv::Mat work_trimap = m.trimap(m.work);
-    cv::grabCut(m.coarse_bgr(m.work), work_trimap, cv::Rect(), m.bgd_model, m.fgd_model,
-                from_prior ? c.initial_iterations : c.iterations,
-                from_prior ? cv::GC_INIT_WITH_MASK : cv::GC_EVAL);
+    // A base-frame box is itself a fair first mask (what lies in it at the right depth): the
+    // colour models are learnt from it directly. An image region holds background too: there
+    // GrabCut iterates from scratch (k-means initialisation) to split it.
+    const bool box_mask = from_prior && c.prior.kind == SegmentationPrior::Kind::kBaseBox;
+    if (!box_mask) {
+      cv::Mat work_trimap = m.trimap(m.work);
+      cv::grabCut(m.coarse_bgr(m.work), work_trimap, cv::Rect(), m.bgd_model, m.fgd_model,
+                  from_prior ? c.initial_iterations : 1,
+                  from_prior ? cv::GC_INIT_WITH_MASK : cv::GC_EVAL_FREEZE_MODEL);
+    }
     m.coarse_fg.create(coarse, CV_8UC1);
     for (int y = 0; y < coarse.height; ++y) {
       const auto* t = m.trimap.ptr<std::uint8_t>(y);
       auto* f = m.coarse_fg.ptr<std::uint8_t>(y);
       for (int x = 0; x < coarse.width; ++x) f[x] = (t[x] & 1) ? 255 : 0;
     }
-    m.refine(c, frame, bgr, depth);
+    if (box_mask) {
+      cv::resize(m.coarse_fg, m.mask, m.mask.size(), 0.0, 0.0, cv::INTER_NEAREST);
+    } else {
+      m.refine(c, frame, bgr, depth);
+    }
     area = m.keep_components(c.keep_component_fraction);
     if (area < static_cast<std::size_t>(c.min_area_px)) {
       area = 0;
       break;
     }
     m.update_depth_gate(c, frame);
+    m.learn_models(c);
   }
 
   out.reshape(w, h);

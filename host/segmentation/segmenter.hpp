@@ -47,11 +47,18 @@ struct SegmentationPrior {
 };
 
 struct SegmentationConfig {
+  /// What the colour models see: kChroma = the a, b channels of CIE Lab (lightness dropped, so
+  /// shading does not split the object), kBgr = the raw colour.
+  enum class ColourSpace { kChroma, kBgr };
+  ColourSpace colour_space = ColourSpace::kChroma;
   int downsample = 4;           ///< coarse level = full resolution / downsample
-  int iterations = 2;           ///< coarse GrabCut iterations per tracked frame
   int initial_iterations = 5;   ///< coarse GrabCut iterations when initialising from the prior
   double sure_foreground_margin_px = 12.0;  ///< previous mask eroded by this is sure object
   double search_margin_px = 16.0;  ///< beyond the previous mask dilated by this: sure background
+  /// ... except pixels within this of the previous mask whose depth passes the depth gate: they
+  /// stay probable background, so a part of the object the arm had cut off (and that moved
+  /// farther than search_margin_px from the tracked part) is found again.
+  double reacquire_margin_px = 64.0;
   double near_margin_m = 0.03;  ///< nearer than the object's near depth minus this: background
   double far_margin_m = 0.05;   ///< farther than the object's far depth plus this: background
   double depth_quantile = 0.01; ///< the object's near/far depth: these quantiles of its depths

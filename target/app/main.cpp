@@ -1,0 +1,419 @@
+// imp-target: the controller as a program. Reads the configuration, opens the actuator bus,
+// feeds the controller a topology, snapshots and a task (from files or the built-in demo until
+// the DDS link exists), runs the 200 Hz real-time loop, prints status and tick statistics, and
+// shuts down cleanly on SIGINT/SIGTERM (damping frames, then exit-motor-mode).
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "shared/config/config.hpp"
+#include "shared/rt/clock.hpp"
+#include "shared/rt/histogram.hpp"
+#include "shared/snapshot/snapshot_codec.hpp"
+#include "target/app/loopback_actuators.hpp"
+#include "target/app/patch_files.hpp"
+#include "target/app/target_config.hpp"
+#include "target/bus/socketcan_bus.hpp"
+#include "target/bus/unix_can_bus.hpp"
+#include "target/control/controller.hpp"
+#include "target/control/loop.hpp"
+#include "target/robot/robot_model.hpp"
+
+#ifndef IMP_DEFAULT_URDF
+#define IMP_DEFAULT_URDF "target/robot/imp_arm5.urdf"
+#endif
+
+namespace {
+
+using namespace imp;
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop.store(true); }
+
+constexpr const char* kHelp = R"(imp-target — the imp controller: planner, stiffness law, modes and safety at 200 Hz.
+
+Usage: imp-target [options]
+
+Options:
+  --config FILE       TOML configuration (docs/configuration.md lists every key and default).
+                      Without it the defaults run: loopback actuators, the demo balloon.
+  --can SPEC          actuator bus, overriding the file's `can`:
+                        loopback          in-process fake actuators that hold still (no hardware)
+                        unix:PATH         connect to a Unix SEQPACKET socket (the simulator's
+                                          actuator emulation listens there)
+                        socketcan:IFACE   a SocketCAN interface (e.g. socketcan:can0)
+  --seconds S         run for S seconds (0: until SIGINT/SIGTERM), overriding the file.
+  --write-demo DIR    write DIR/topology.txt and DIR/snapshots.bin (one breathing period of the
+                      demo balloon at 30 Hz, as [input.demo] configures it) and exit.
+  --print-config      print the effective configuration as TOML and exit.
+  --print-docs        print the configuration reference (Markdown) and exit.
+  --help              this text.
+
+Start-up prints the capacities, the fixed memory footprint and the real-time settings obtained;
+a status line follows every status_period seconds; at exit the tick statistics (wake-up latency
+and compute time percentiles, missed deadlines, time per mode, safety counters).
+Exit codes: 0 ok, 1 runtime failure, 2 bad configuration or options, 3 real-time setting refused.
+Until the DDS link exists, topology and snapshots come from [input] (demo or files); a DDS reader
+thread will call Controller::offer_topology()/offer_snapshot() exactly where the player does.
+)";
+
+struct Options {
+  std::string config_file, can, write_demo;
+  double seconds = -1.0;
+  bool print_config = false, print_docs = false;
+};
+
+Options parse_args(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) throw std::invalid_argument("option " + a + " needs a value");
+      return argv[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      std::fputs(kHelp, stdout);
+      std::exit(0);
+    } else if (a == "--config") {
+      o.config_file = value();
+    } else if (a == "--can") {
+      o.can = value();
+    } else if (a == "--seconds") {
+      const std::string v = value();
+      char* end = nullptr;
+      o.seconds = std::strtod(v.c_str(), &end);
+      if (end == v.c_str() || *end != '\0' || !(o.seconds >= 0.0) || o.seconds > 1e7)
+        throw std::invalid_argument("--seconds: '" + v + "' is not a number in [0, 1e7]");
+    } else if (a == "--write-demo") {
+      o.write_demo = value();
+    } else if (a == "--print-config") {
+      o.print_config = true;
+    } else if (a == "--print-docs") {
+      o.print_docs = true;
+    } else {
+      throw std::invalid_argument("unknown option '" + a + "' (see --help)");
+    }
+  }
+  return o;
+}
+
+std::unique_ptr<bus::CanBus> g_loopback_far_end;
+
+std::unique_ptr<bus::CanBus> open_bus(const app::TargetConfig& c) {
+  if (c.can == "loopback") {
+    auto pair = bus::UnixCanBus::make_socket_pair();
+    if (!pair.ok()) throw std::runtime_error("loopback bus: " + pair.error);
+    g_loopback_far_end = std::move(pair.b);
+    return std::move(pair.a);
+  }
+  if (c.can.rfind("unix:", 0) == 0) {
+    auto r = bus::UnixCanBus::connect(c.can.substr(5));
+    if (!r.ok()) throw std::runtime_error(r.error);
+    return std::move(r.bus);
+  }
+  const std::vector<std::uint32_t> ids = bus::reply_can_ids(c.bus);
+  auto r = bus::SocketCanBus::open(c.can.substr(std::strlen("socketcan:")), ids);
+  if (!r.ok()) throw std::runtime_error(r.error);
+  return std::move(r.bus);
+}
+
+/// The snapshot player: the thread a DDS reader will replace.
+class SnapshotPlayer {
+ public:
+  SnapshotPlayer(control::Controller& c, const app::InputConfig& in) : controller_(c), in_(in) {}
+  ~SnapshotPlayer() { stop(); }
+
+  void load() {
+    if (in_.source == "none") return;
+    topology_ = std::make_unique<geo::PatchTopology>();
+    if (in_.source == "demo") {
+      if (const std::string e = app::make_demo_topology(in_.demo, *topology_); !e.empty())
+        throw std::runtime_error(e);
+      state_ = std::make_unique<geo::PatchState>();
+    } else {
+      if (std::string e = app::read_topology_file(in_.topology_file, *topology_); !e.empty())
+        throw std::runtime_error(e);
+      if (std::string e = app::read_snapshot_sequence(in_.snapshot_file, sequence_); !e.empty())
+        throw std::runtime_error(e);
+      wire_ = std::make_unique<snapshot::Snapshot>();
+    }
+    std::string error;
+    if (controller_.offer_topology(*topology_, &error) != control::OfferStatus::kOk)
+      throw std::runtime_error(in_.source + " topology: " + error);
+  }
+  [[nodiscard]] std::uint32_t triangles() const { return topology_ ? topology_->triangle_count : 0; }
+  [[nodiscard]] std::uint32_t vertices() const { return topology_ ? topology_->vertex_count : 0; }
+
+  void start() {
+    if (!topology_) return;
+    thread_ = std::thread([this] { run(); });
+  }
+  void stop() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+  [[nodiscard]] std::uint64_t offered() const { return offered_.load(); }
+  [[nodiscard]] std::uint64_t rejected() const { return rejected_.load(); }
+
+ private:
+  void run() {
+    const std::int64_t period = rt::s_to_ns(1.0 / in_.snapshot_rate_hz);
+    const std::int64_t t0 = rt::monotonic_ns();
+    std::int64_t next = t0;
+    std::uint64_t seq = 0;
+    while (!stop_.load()) {
+      rt::sleep_until_ns(next);
+      const std::int64_t now = rt::monotonic_ns();
+      control::OfferStatus st;
+      if (state_) {
+        app::make_demo_state(in_.demo, *topology_, rt::ns_to_s(now - t0), *state_);
+        st = controller_.offer_snapshot(*state_, now, ++seq, topology_->session_id);
+      } else {
+        const app::WireSnapshot& bytes = sequence_[seq++ % sequence_.size()];
+        st = snapshot::from_bytes(bytes, *wire_) == snapshot::CodecStatus::kOk
+                 ? control::OfferStatus::kOk
+                 : control::OfferStatus::kInvalid;
+        if (st == control::OfferStatus::kOk) {
+          wire_->header.capture_time_ns = now;  // re-stamped: the recording's clock is not ours
+          wire_->header.sequence = seq;
+          st = controller_.offer_snapshot(*wire_);
+        }
+      }
+      (st == control::OfferStatus::kOk ? offered_ : rejected_).fetch_add(1);
+      next += period;
+    }
+  }
+
+  control::Controller& controller_;
+  app::InputConfig in_;
+  std::unique_ptr<geo::PatchTopology> topology_;
+  std::unique_ptr<geo::PatchState> state_;
+  std::unique_ptr<snapshot::Snapshot> wire_;
+  std::vector<app::WireSnapshot> sequence_;
+  std::thread thread_;
+  std::atomic<bool> stop_{false};
+  std::atomic<std::uint64_t> offered_{0}, rejected_{0};
+};
+
+double us(std::int64_t ns) { return static_cast<double>(ns) * 1e-3; }
+
+void print_hist(const char* name, const rt::Histogram& h) {
+  std::printf("  %-16s n=%llu  p50=%.1f us  p99=%.1f us  p99.9=%.1f us  max=%.1f us\n", name,
+              static_cast<unsigned long long>(h.count()), us(h.quantile_ns(0.5)),
+              us(h.quantile_ns(0.99)), us(h.quantile_ns(0.999)), us(h.max_ns()));
+}
+
+int run(const Options& opt) {
+  app::TargetConfig cfg;
+  const config::Body body = [&](config::Section& s) { app::bind(s, cfg); };
+  if (opt.print_docs) {
+    std::fputs(config::to_markdown(body).c_str(), stdout);
+    return 0;
+  }
+  if (!opt.config_file.empty()) config::load_file(opt.config_file, body);
+  if (!opt.can.empty()) {
+    cfg.can = opt.can;
+    if (cfg.can != "loopback" && cfg.can.rfind("unix:", 0) != 0 &&
+        cfg.can.rfind("socketcan:", 0) != 0)
+      throw std::invalid_argument("--can: '" + cfg.can + "' is not loopback, unix:PATH or socketcan:IFACE");
+  }
+  if (opt.seconds >= 0.0) cfg.seconds = opt.seconds;
+  if (cfg.urdf.empty()) cfg.urdf = IMP_DEFAULT_URDF;
+  if (opt.print_config) {
+    std::fputs(config::to_toml(body).c_str(), stdout);
+    return 0;
+  }
+  if (!opt.write_demo.empty()) {
+    if (const std::string e = app::write_demo_files(cfg.input.demo, opt.write_demo, 30.0); !e.empty())
+      throw std::runtime_error(e);
+    std::printf("wrote %s/topology.txt and %s/snapshots.bin\n", opt.write_demo.c_str(),
+                opt.write_demo.c_str());
+    return 0;
+  }
+  if (const std::string e = bus::validate(cfg.bus); !e.empty())
+    throw std::invalid_argument("[bus]: " + e);
+  if (const std::string e = control::validate(cfg.controller); !e.empty())
+    throw std::invalid_argument(e);
+  if (cfg.can == "loopback" && !std::getenv("CYCLONEDDS_URI")) {
+    // No DDS yet; when the link exists it must use the loopback configuration by default.
+  }
+
+  const robot::ParseResult parsed = robot::parse_urdf_file(cfg.urdf);
+  if (!parsed.model) throw std::invalid_argument(parsed.error);
+  const robot::RobotModel& model = *parsed.model;
+  if (model.num_joints() != cfg.bus.joint_count)
+    throw std::invalid_argument("[bus]: " + std::to_string(cfg.bus.joint_count) +
+                                " actuators but the URDF " + cfg.urdf + " has " +
+                                std::to_string(model.num_joints()) + " joints");
+
+  std::unique_ptr<bus::CanBus> can = open_bus(cfg);
+  bus::JointBus joints(*can, cfg.bus);
+  std::unique_ptr<app::LoopbackActuators> loopback;
+  if (g_loopback_far_end) {
+    robot::RobotWorkspace ws(model);
+    robot::JointVector seed = robot::JointVector::Zero(static_cast<Eigen::Index>(model.num_joints()));
+    if (seed.size() >= 4) seed.segment(1, 3) << 0.3, 0.6, 0.6;
+    const auto& l = cfg.loopback;
+    const robot::IkResult ik = robot::solve_tool_ik(
+        model, {l.tool_position_m[0], l.tool_position_m[1], l.tool_position_m[2]},
+        {l.tool_axis[0], l.tool_axis[1], l.tool_axis[2]}, seed, ws);
+    if (!ik.converged)
+      throw std::invalid_argument("[loopback] tool_position is not reachable (IK residual " +
+                                  std::to_string(ik.residual) + ")");
+    std::array<double, proto::kMaxJoints> q{};
+    for (Eigen::Index j = 0; j < ik.q_rad.size(); ++j) q[static_cast<std::size_t>(j)] = ik.q_rad[j];
+    loopback = std::make_unique<app::LoopbackActuators>(*g_loopback_far_end, cfg.bus, q);
+    loopback->start();
+  }
+
+  auto controller = std::make_unique<control::Controller>(cfg.controller, model, joints);
+  control::Task task;
+  if (const std::string e = control::build_task(cfg.task, task); !e.empty())
+    throw std::invalid_argument(e);
+  std::string error;
+  if (controller->set_task(task, &error) != control::OfferStatus::kOk)
+    throw std::invalid_argument(error);
+  SnapshotPlayer player(*controller, cfg.input);
+  player.load();
+
+  const control::Footprint fp = controller->footprint();
+  std::printf("imp-target: %s, %zu joints, bus %s, %.0f Hz\n", cfg.urdf.c_str(),
+              model.num_joints(), can->name(), cfg.controller.rate_hz);
+  std::printf("capacities: %zu patch vertices, %zu triangles, %zu path segments, %zu joints, "
+              "telemetry ring %zu ticks, teach buffer %zu samples\n",
+              proto::kMaxPatchVertices, proto::kMaxPatchTriangles, proto::kMaxPathSegments,
+              proto::kMaxJoints, control::kTelemetryCapacity, control::kMaxTeachSamples);
+  std::printf("fixed memory footprint: %zu bytes (controller %zu, topology slots %zu, snapshot "
+              "slots %zu, task slots %zu)\n",
+              fp.total(), fp.controller_bytes, fp.topology_bytes, fp.snapshot_bytes, fp.task_bytes);
+  std::printf("input: %s (%u vertices, %u triangles), task: %s in %s, %.1f s\n",
+              cfg.input.source.c_str(), player.vertices(), player.triangles(),
+              cfg.task.kind.c_str(), cfg.task.space.c_str(), task.path.duration_s);
+
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  control::RealtimeLoop loop(*controller, cfg.realtime);
+  if (const std::string e = loop.start(); !e.empty()) {
+    std::fprintf(stderr, "imp-target: %s\n", e.c_str());
+    if (loopback) loopback->stop();
+    return 3;
+  }
+  const control::RealtimeReport& rr = loop.report();
+  std::printf("real-time: SCHED_FIFO %s (priority %d), memory %s, stack prefaulted %lld bytes, "
+              "cpu %d%s%s\n",
+              rr.sched_fifo ? "on" : "off", rr.priority, rr.memory_locked ? "locked" : "not locked",
+              static_cast<long long>(rr.stack_prefaulted_bytes), rr.cpu,
+              rr.notes.empty() ? "" : "; not obtained: ", rr.notes.c_str());
+  std::fflush(stdout);
+  player.start();
+
+  // Telemetry consumer: builds the statistics from the per-tick records (no shared state).
+  rt::Histogram wake, compute;
+  std::array<std::uint64_t, 6> mode_ticks{};
+  control::Telemetry t, last;
+  std::uint64_t records = 0;
+  const std::int64_t start = rt::monotonic_ns();
+  std::int64_t next_status = start + rt::s_to_ns(cfg.status_period_s);
+  while (!g_stop.load() && loop.running()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    while (controller->pop_telemetry(t)) {
+      if (t.wake_latency_ns >= 0) wake.record(t.wake_latency_ns);
+      compute.record(t.compute_ns);
+      ++mode_ticks[static_cast<std::size_t>(t.mode)];
+      ++records;
+      last = t;
+    }
+    const std::int64_t now = rt::monotonic_ns();
+    if (cfg.status_period_s > 0 && now >= next_status) {
+      std::printf("t=%6.1f s  %-13s age %6.1f ms  tri %5d  Σd (%.4f, %.4f, %.4f)  tool (%.4f, "
+                  "%.4f, %.4f)  F %.2f N  wake p99 %.1f us  compute p99 %.1f us\n",
+                  rt::ns_to_s(now - start), std::string(control::to_string(last.mode)).c_str(),
+                  us(last.snapshot_age_ns) * 1e-3, last.triangle, last.desired_position_m.x(),
+                  last.desired_position_m.y(), last.desired_position_m.z(),
+                  last.tool_position_m.x(), last.tool_position_m.y(), last.tool_position_m.z(),
+                  last.contact_force_n, us(wake.quantile_ns(0.99)),
+                  us(compute.quantile_ns(0.99)));
+      std::fflush(stdout);
+      next_status += rt::s_to_ns(cfg.status_period_s);
+    }
+    if (cfg.seconds > 0 && now - start >= rt::s_to_ns(cfg.seconds)) break;
+  }
+  player.stop();
+  loop.stop();  // the control thread sends the damping frames and exit-motor-mode
+  while (controller->pop_telemetry(t)) {
+    if (t.wake_latency_ns >= 0) wake.record(t.wake_latency_ns);
+    compute.record(t.compute_ns);
+    ++mode_ticks[static_cast<std::size_t>(t.mode)];
+    ++records;
+    last = t;
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));  // let the loopback read the exits
+  if (loopback) loopback->stop();
+
+  const control::TickCounters& k = controller->counters();
+  const control::ProducerCounters pc = controller->producer_counters();
+  std::printf("\nimp-target: %s after %.2f s\n", g_stop.load() ? "stopped by signal" : "finished",
+              rt::ns_to_s(rt::monotonic_ns() - start));
+  std::printf("ticks %llu (telemetry %llu, dropped %zu), missed deadlines %llu\n",
+              static_cast<unsigned long long>(loop.ticks()),
+              static_cast<unsigned long long>(records), controller->telemetry_dropped(),
+              static_cast<unsigned long long>(loop.missed_deadlines()));
+  print_hist("wake-up latency", wake);
+  print_hist("compute", compute);
+  std::printf("  modes:");
+  for (std::size_t m = 0; m < mode_ticks.size(); ++m)
+    std::printf(" %s=%llu", std::string(control::to_string(static_cast<control::Mode>(m))).c_str(),
+                static_cast<unsigned long long>(mode_ticks[m]));
+  std::printf("\n  snapshots offered %llu, rejected %llu, used %llu; fault %s\n",
+              static_cast<unsigned long long>(pc.snapshots_accepted),
+              static_cast<unsigned long long>(pc.snapshots_rejected + pc.snapshots_wrong_session),
+              static_cast<unsigned long long>(k.snapshots_used),
+              std::string(control::to_string(controller->fault_cause())).c_str());
+  std::printf("  limits: workspace %llu, step %llu, contact force %llu, torque %llu, torque rate "
+              "%llu; planner outside %llu, failures %llu; bus send failures %llu\n",
+              static_cast<unsigned long long>(k.workspace_clamps),
+              static_cast<unsigned long long>(k.step_limits),
+              static_cast<unsigned long long>(k.contact_force_limits),
+              static_cast<unsigned long long>(k.torque_limits),
+              static_cast<unsigned long long>(k.torque_rate_limits),
+              static_cast<unsigned long long>(k.planner_outside),
+              static_cast<unsigned long long>(k.planner_failures),
+              static_cast<unsigned long long>(k.bus_send_failures));
+  if (loopback) {
+    std::printf("  loopback actuators: %llu commands, %llu damping frames, enter %llu, exit %llu\n",
+                static_cast<unsigned long long>(loopback->commands()),
+                static_cast<unsigned long long>(loopback->damping_frames()),
+                static_cast<unsigned long long>(loopback->enter_frames()),
+                static_cast<unsigned long long>(loopback->exit_frames()));
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(parse_args(argc, argv));
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "imp-target: configuration error:\n%s\n", e.what());
+    return 2;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "imp-target: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "imp-target: %s\n", e.what());
+    return 1;
+  }
+}

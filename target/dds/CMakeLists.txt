@@ -9,3 +9,5 @@ imp_library(imp_link_validation SOURCES sample_validation.cpp
                  imp_paths Eigen3::Eigen)
 imp_library(imp_target_link SOURCES target_link.cpp
             DEPS imp_link_validation imp_shared_dds Threads::Threads)
+imp_library(imp_target_link_controller SOURCES controller_hooks.cpp
+            DEPS imp_target_link imp_controller)

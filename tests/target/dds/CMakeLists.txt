@@ -23,3 +23,11 @@ if(NOT IMP_TARGET_ONLY)
            DEPS imp_target_link imp_test_link_processes LABELS integration native_only
            TIMEOUT 90)
 endif()
+
+if(NOT IMP_TARGET_ONLY)
+  # The link driving a real controller on the fake CAN bus (in-process DDS): native only.
+  imp_test(controller_hooks_test SOURCES controller_hooks_test.cpp
+           DEPS imp_target_link_controller imp_test_link_processes imp_test_fixtures
+           LABELS integration native_only TIMEOUT 120)
+  target_compile_definitions(controller_hooks_test PRIVATE IMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

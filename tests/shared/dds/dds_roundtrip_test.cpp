@@ -153,16 +153,17 @@ TEST_F(DdsRoundTrip, SnapshotIsLatestValueAndReusesTheReadersBuffer) {
   EXPECT_EQ(r.sample().vertices._buffer, buffer) << "no reallocation on the next take";
 }
 
-TEST_F(DdsRoundTrip, SnapshotWireSizeIsAbout14BytesPerVertex) {
-  auto s = test::make_link_samples(9);
-  Topic tw(pub_, imp_msg_dds__MeshSnapshot__desc, kSnapshotTopic, TopicKind::kSnapshot);
-  Topic tr(sub_, imp_msg_dds__MeshSnapshot__desc, kSnapshotTopic, TopicKind::kSnapshot);
-  Writer<MeshSnapshot> w(pub_, tw);
+// Serialised size of one snapshot of `nv` vertices (through a reader's dds_takecdr).
+std::uint32_t serialized_snapshot_bytes(const Participant& pub, const Participant& sub,
+                                        const MeshSnapshot& sample) {
+  Topic tw(pub, imp_msg_dds__MeshSnapshot__desc, kSnapshotTopic, TopicKind::kSnapshot);
+  Topic tr(sub, imp_msg_dds__MeshSnapshot__desc, kSnapshotTopic, TopicKind::kSnapshot);
+  Writer<MeshSnapshot> w(pub, tw);
   Qos qos = make_qos(TopicKind::kSnapshot);
-  Entity raw(dds_create_reader(sub_.handle(), tr.handle(), qos.get(), nullptr));
-  ASSERT_TRUE(raw.valid());
-  ASSERT_TRUE(w.wait_for_readers(1, kWaitNs));
-  ASSERT_EQ(w.write(s->snap.get()), DDS_RETCODE_OK);
+  Entity raw(dds_create_reader(sub.handle(), tr.handle(), qos.get(), nullptr));
+  EXPECT_TRUE(raw.valid());
+  EXPECT_TRUE(w.wait_for_readers(1, kWaitNs));
+  EXPECT_EQ(w.write(sample), DDS_RETCODE_OK);
   ddsi_serdata* sd = nullptr;
   dds_sample_info_t info{};
   dds_return_t n = 0;
@@ -170,16 +171,34 @@ TEST_F(DdsRoundTrip, SnapshotWireSizeIsAbout14BytesPerVertex) {
     n = dds_takecdr(raw.handle(), &sd, 1, &info, DDS_ANY_STATE);
     if (n <= 0) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  ASSERT_EQ(n, 1);
+  EXPECT_EQ(n, 1);
+  if (n != 1) return 0;
   const std::uint32_t bytes = ddsi_serdata_size(sd);
   ddsi_serdata_unref(sd);
-  const double nv = s->snap->vertex_count;
-  const double per_vertex = bytes / nv;
-  std::printf("snapshot: %u vertices, %u bytes serialised (%.2f B/vertex incl. header)\n",
-              s->snap->vertex_count, bytes, per_vertex);
-  EXPECT_GE(bytes, 14 * s->snap->vertex_count);
-  EXPECT_LE(bytes, 14 * s->snap->vertex_count + 256) << "header + auth stay under 256 bytes";
-  EXPECT_LE(per_vertex, 16.0);
+  return bytes;
+}
+
+TEST_F(DdsRoundTrip, SnapshotWireSizeIsAbout14BytesPerVertex) {
+  auto small = test::make_link_samples(9);
+  // The largest patch the capacities allow: a 63 × 63-cell grid has 64 × 64 = 4096 vertices.
+  auto big = std::make_unique<test::LinkSamples>();
+  big->patch = test::make_grid_patch(63, 63, 0.1, 0.2, 3);
+  big->patch->topology.session_id = 9;
+  big->snapshot = std::make_unique<proto::snapshot::Snapshot>();
+  test::set_snapshot(*big, 1, 1'000'000'000);
+  ASSERT_EQ(big->snap->vertex_count, proto::kMaxPatchVertices);
+  for (const test::LinkSamples* s : {small.get(), big.get()}) {
+    const std::uint32_t bytes = serialized_snapshot_bytes(pub_, sub_, s->snap.get());
+    const std::uint32_t nv = s->snap->vertex_count;
+    std::printf("snapshot: %u vertices, %u bytes serialised = 14 B/vertex + %u B header/auth "
+                "(%.2f B/vertex)\n",
+                nv, bytes, bytes - 14 * nv, static_cast<double>(bytes) / nv);
+    EXPECT_GE(bytes, 14 * nv);
+    EXPECT_LE(bytes, 14 * nv + 256) << "header + auth stay under 256 bytes";
+    if (nv == proto::kMaxPatchVertices) {
+      EXPECT_LE(static_cast<double>(bytes) / nv, 14.1);
+    }
+  }
 }
 
 TEST_F(DdsRoundTrip, TaskStatusAndCameraFrameRoundTrip) {

@@ -79,7 +79,7 @@ void bind(config::Section& s, SafetyConfig& c) {
   s.number("max_step_angle", c.max_step_rad, {1e-6, 1.0}, "rad",
            "largest Σd rotation per tick, always");
   s.number("contact_force_limit", c.contact_force_limit_n, {0.0, 500.0}, "N",
-           "bound on the estimated pressing force |K_Pt Δp| along the normal; Σd is pulled back "
+           "bound on the estimated pressing force, K_Pt Δp along the normal; Σd is pulled back "
            "along the normal to respect it");
   s.number("torque_limit_fraction", c.torque_limit_fraction, {0.0, 1.0}, "",
            "joint torque bound as a fraction of the URDF effort limit");
@@ -108,7 +108,8 @@ void bind(config::Section& s, ControllerConfig& c) {
   s.table("safety", [&](config::Section& t) { bind(t, c.safety); },
           "limits checked on every tick");
   s.table("gains", [&](config::Section& t) { bind(t, c.gains); },
-          "stiffness and damping used when the task brings none");
+          "stiffness and damping of the built-in hover task (used until a task is set; every task "
+          "carries its own gains, [task.gains] in imp-target)");
 }
 
 std::string validate(const ControllerConfig& c) {

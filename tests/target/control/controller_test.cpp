@@ -309,6 +309,20 @@ TEST(ControllerFault, ActuatorsThatNeverAnswerFaultAfterTheGrace) {
   EXPECT_EQ(h.controller->fault_cause(), FaultCause::kCanTimeout);
 }
 
+TEST(ControllerFault, FailedSendsFaultAfterTheConfiguredCount) {
+  ControllerConfig c = quiet_config();
+  c.safety.can_timeout_s = 5.0;  // so that the send failures, not the silence, fault first
+  c.safety.bus_send_fault_ticks = 20;
+  ControllerHarness h(c);
+  start_tracking(h, 1.0);
+  h.pair.b->close();  // the actuators' end goes away: every send fails
+  int ticks = 0;
+  while (h.tick() != Mode::kFault && ticks < 1000) ++ticks;
+  EXPECT_EQ(ticks, 19);  // the 20th failed tick faults
+  EXPECT_EQ(h.controller->fault_cause(), FaultCause::kBusSend);
+  EXPECT_GE(h.controller->counters().bus_send_failures, 20u);
+}
+
 TEST(ControllerTopology, SwapWhileTickingReinitialisesWithoutStoppingTheLoop) {
   ControllerHarness h(quiet_config());
   start_tracking(h, 1.0);

@@ -105,12 +105,12 @@ void CorotationalModel::add_forces(std::span<const Vec3> x, std::span<Vec3> f) c
     std::array<Vec3, 4> u;
     for (std::size_t j = 0; j < 4; ++j) {
       const auto n = static_cast<std::size_t>(t[j]);
-      u[j] = r.transpose() * x[n] - rest_[n];
+      u[j] = r.transpose() * x[n] - rest_scale_ * rest_[n];
     }
     for (std::size_t i = 0; i < 4; ++i) {
       Vec3 sum = Vec3::Zero();
       for (std::size_t j = 0; j < 4; ++j) sum.noalias() += stiffness_[e][4 * i + j] * u[j];
-      f[static_cast<std::size_t>(t[i])] -= r * sum;
+      f[static_cast<std::size_t>(t[i])] -= rest_scale_ * (r * sum);
     }
   }
 }
@@ -119,7 +119,7 @@ void CorotationalModel::add_stiffness(BlockSparseMatrix& a, double scale) const 
   for (std::size_t e = 0; e < tets_.size(); ++e) {
     const Mat3& r = rotation_[e];
     for (std::size_t k = 0; k < 16; ++k) {
-      a.block(slots_[e][k]).noalias() += scale * (r * stiffness_[e][k] * r.transpose());
+      a.block(slots_[e][k]).noalias() += (scale * rest_scale_) * (r * stiffness_[e][k] * r.transpose());
     }
   }
 }

@@ -42,11 +42,18 @@ class CorotationalModel {
   [[nodiscard]] std::size_t node_count() const { return rest_.size(); }
   [[nodiscard]] std::size_t tet_count() const { return tets_.size(); }
   [[nodiscard]] std::span<const Tet> tets() const { return tets_; }
+  /// Rest positions at scale 1 [m, mesh frame].
   [[nodiscard]] std::span<const Vec3> rest_positions() const { return rest_; }
   [[nodiscard]] std::span<const double> lumped_mass_kg() const { return mass_; }
   [[nodiscard]] std::span<const Mat3> rotations() const { return rotation_; }
   /// A matrix with the pattern of the stiffness (copy it to get a work matrix).
   [[nodiscard]] const BlockSparseMatrix& pattern() const { return pattern_; }
+
+  /// Scales the rest shape about the mesh-frame origin: X ↦ s·X (an actively growing object's
+  /// natural shape; K_e scales by s, the lumped mass is kept). s = 1 initially; s > 0.
+  /// @note allocation-free.
+  void set_rest_scale(double s) { rest_scale_ = s; }
+  [[nodiscard]] double rest_scale() const { return rest_scale_; }
 
   /// Sets every element rotation to the identity (linear elasticity, or a restart).
   void reset_rotations();
@@ -55,7 +62,7 @@ class CorotationalModel {
   /// Returns the largest remaining update angle [rad]. @note allocation-free.
   double update_rotations(std::span<const Vec3> x, int max_iterations, double tolerance_rad);
 
-  /// f += −Σ_e R_e K_e (R_eᵀ x_e − X_e) [N]. @note allocation-free.
+  /// f += −Σ_e R_e K_e (R_eᵀ x_e − X_e) [N] (X_e and K_e at the rest scale). @note allocation-free.
   void add_forces(std::span<const Vec3> x, std::span<Vec3> f) const;
   /// a += scale · Σ_e R_e K_e R_eᵀ, `a` having pattern(). @note allocation-free.
   void add_stiffness(BlockSparseMatrix& a, double scale) const;
@@ -71,6 +78,7 @@ class CorotationalModel {
   std::vector<Mat3> rotation_;
   std::vector<double> mass_;
   BlockSparseMatrix pattern_;
+  double rest_scale_ = 1.0;
 };
 
 }  // namespace imp::host::fem

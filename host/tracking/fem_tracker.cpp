@@ -36,11 +36,18 @@ void bind(config::Section& s, FemTrackerConfig& c) {
            "weight of the point -> nearest vertex correspondences relative to vertex -> points");
   s.number("vertex_neighbourhood", c.vertex_neighbourhood_m, {1e-4, 0.1}, "m",
            "tangential radius of the points that make a vertex's point-to-plane target");
+  s.integer_as("min_support_points", c.min_support_points, {1, 1000},
+               "a vertex needs this many points around it (within vertex_neighbourhood and the "
+               "gate) to get a data term");
   s.number("max_correspondence", c.max_correspondence_m, {1e-3, 0.5}, "m",
            "correspondences longer than this are never used");
   s.number("gate_sigmas", c.gate_sigmas, {0.5, 100.0}, "",
            "outlier gate in robust standard deviations of the residuals");
   s.number("min_gate", c.min_gate_m, {1e-5, 0.5}, "m", "smallest outlier gate");
+  s.boolean("adapt_rest_scale", c.adapt_rest_scale,
+            "fit a uniform growth of the rest shape to the visible data every update");
+  s.number("max_rest_scale", c.max_rest_scale, {1.0, 10.0}, "",
+           "the rest-shape growth stays within [1/max_rest_scale, max_rest_scale]");
   s.integer_as("iterations", c.iterations, {1, 50}, "correspondence + Newton updates per frame");
   s.integer_as("cg_max_iterations", c.cg_max_iterations, {1, 10000}, "CG iterations per update");
   s.number("cg_tolerance", c.cg_tolerance, {1e-12, 0.5}, "", "CG relative residual");
@@ -54,6 +61,9 @@ void bind(config::Section& s, FemTrackerConfig& c) {
            "vertices seen at a grazing angle (cosine below this) get no data term");
   s.integer_as("rigid_iterations", c.rigid_iterations, {0, 200},
                "ICP iterations of the rigid pre-registration");
+  s.boolean("register_rotation", c.register_rotation,
+            "the pre-registration also fits the rotation (off: translation only, for shapes "
+            "like the hemisphere whose visible part does not fix it)");
   s.number("lost_residual", c.lost_residual_m, {1e-5, 1.0}, "m",
            "residual RMS above which a frame counts as bad");
   s.number("min_visible_fraction", c.min_visible_fraction, {0.0, 1.0}, "",
@@ -97,6 +107,7 @@ void check_config(const FemTrackerConfig& c) {
   if (!(c.mass_damping_1ps >= 0.0) || !(c.stiffness_damping_s >= 0.0))
     bad("damping must be >= 0");
   if (c.lost_after_frames < 1) bad("lost_after_frames must be >= 1");
+  if (!(c.max_rest_scale >= 1.0)) bad("max_rest_scale must be >= 1");
 }
 
 /// Median of `v` (reorders it); 0 for an empty span.
@@ -158,13 +169,16 @@ struct FemTracker::Impl {
   // Per surface vertex.
   std::vector<std::uint8_t> vis;
   std::vector<Vec3> plane_point, plane_normal;  // vertex → cloud targets (for the residual)
-  std::vector<std::uint8_t> has_plane;
+  std::vector<std::uint8_t> has_plane, point_to_point;
+  std::vector<double> target_weight;
   std::vector<Vec3> c2m_sum;
   std::vector<double> c2m_weight;
   // Cloud, as doubles, valid points only.
   std::vector<Vec3> pts;
   std::vector<double> pw;
   std::vector<double> scratch;
+  std::vector<int> pair_vertex;  // point → vertex pairs of the cloud → mesh direction
+  std::vector<double> pair_dn;
   tracking::HashGrid cloud_grid, vertex_grid;
   std::vector<Vec3> vertex_pos;  // surface vertex positions (for the vertex grid)
   // Visibility.
@@ -205,6 +219,8 @@ struct FemTracker::Impl {
     plane_point.assign(m, Vec3::Zero());
     plane_normal = c2m_sum = vertex_pos = plane_point;
     has_plane.assign(m, 0);
+    point_to_point.assign(m, 0);
+    target_weight.assign(m, 0.0);
     c2m_weight.assign(m, 0.0);
     k_el = model.pattern();
     a = model.pattern();
@@ -217,6 +233,7 @@ struct FemTracker::Impl {
 
   void reset(const Eigen::Isometry3d& pose) {
     T_base_mesh = pose;
+    model.set_rest_scale(1.0);
     for (std::size_t i = 0; i < x.size(); ++i) {
       x[i] = pose * rest.nodes[i];
       x_prev[i] = x[i];
@@ -316,29 +333,37 @@ struct FemTracker::Impl {
   }
 
   // ---- correspondences ----
-  /// Fills kd/fd for the visible vertices at the current x. Returns accepted pairs.
-  std::size_t build_data_term() {
-    for (std::size_t i = 0; i < x.size(); ++i) {
-      kd[i].setZero();
-      fd[i].setZero();
-    }
-    const double rho = cfg.vertex_neighbourhood_m;
-    const double sigma2 = 0.25 * rho * rho;  // Gaussian of σ = ρ/2 on the tangential distance
-    const double reach = cfg.max_correspondence_m;
+  /// Robust gate from the normal offsets of the visible vertices' nearest points (within
+  /// `reach`): gate_sigmas robust standard deviations (1.4826 · median), at least min_gate.
+  double vertex_gate(double reach) {
     const double reach2 = reach * reach;
-    // Vertex → cloud: nearest distance first, to set the gate robustly.
     scratch.clear();
     for (std::size_t s = 0; s < surface.vertex_count(); ++s) {
       if (vis[s] == 0) continue;
-      const Vec3& xi = x[static_cast<std::size_t>(surface.vertex_nodes[s])];
+      const auto node = static_cast<std::size_t>(surface.vertex_nodes[s]);
+      const Vec3& xi = x[node];
       double best = reach2;
+      std::uint32_t best_j = 0;
       cloud_grid.for_each_near(xi, [&](std::uint32_t j) {
-        best = std::min(best, (pts[j] - xi).squaredNorm());
+        const double d2 = (pts[j] - xi).squaredNorm();
+        if (d2 < best) {
+          best = d2;
+          best_j = j;
+        }
       });
-      if (best < reach2) scratch.push_back(std::sqrt(best));
+      if (best < reach2) scratch.push_back(std::abs((pts[best_j] - xi).dot(normals[node])));
     }
-    const double gate1 =
-        std::clamp(cfg.gate_sigmas * 1.4826 * median(scratch), cfg.min_gate_m, reach);
+    return std::clamp(cfg.gate_sigmas * 1.4826 * median(scratch), cfg.min_gate_m, reach);
+  }
+
+  /// Vertex → cloud targets of the visible vertices: the point-to-plane target (the Gaussian-
+  /// weighted normal offset of the points around the vertex), or the nearest point when none
+  /// lies close along the surface. Fills plane_point/plane_normal/has_plane/target_weight/
+  /// point_to_point. Returns the accepted count; counts gated-out vertices as outliers.
+  std::size_t vertex_targets(double gate, double reach, bool allow_nearest) {
+    const double rho = cfg.vertex_neighbourhood_m;
+    const double sigma2 = 0.25 * rho * rho;  // Gaussian of σ = ρ/2 on the tangential distance
+    const double reach2 = reach * reach;
     std::size_t accepted = 0;
     for (std::size_t s = 0; s < surface.vertex_count(); ++s) {
       has_plane[s] = 0;
@@ -347,6 +372,7 @@ struct FemTracker::Impl {
       const Vec3& xi = x[node];
       const Vec3& ni = normals[node];
       double sg = 0.0, sw = 0.0, swd = 0.0;
+      int support = 0;
       double best = reach2;
       std::uint32_t best_j = 0;
       cloud_grid.for_each_near(xi, [&](std::uint32_t j) {
@@ -358,46 +384,107 @@ struct FemTracker::Impl {
         }
         const double dn = d.dot(ni);
         const double t2 = d2 - dn * dn;
-        if (t2 > rho * rho || std::abs(dn) > gate1) return;
+        if (t2 > rho * rho || std::abs(dn) > gate) return;
         const double g = std::exp(-0.5 * t2 / sigma2);
+        ++support;
         sg += g;
         sw += g * pw[j];
         swd += g * pw[j] * dn;
       });
-      if (best >= reach2 || std::sqrt(best) > gate1) {
+      if (best >= reach2 || std::sqrt(best) > gate) {
         if (best < reach2) ++out.outliers_rejected;
         continue;
       }
-      const double k = cfg.data_stiffness_n_pm;
-      if (sw > 1e-12) {
-        // Point-to-plane: the weighted normal offset of the points around the vertex.
+      if (support >= cfg.min_support_points && sw > 1e-12) {
         // Weight: the Gaussian-weighted mean of the points' weights (contour fall-off).
-        const double offset = swd / sw;
-        const double kw = k * std::min(1.0, sw / sg);
-        kd[node] += kw * ni * ni.transpose();
-        fd[node] += kw * offset * ni;
-        plane_point[s] = xi + offset * ni;
+        plane_point[s] = xi + (swd / sw) * ni;
         plane_normal[s] = ni;
+        target_weight[s] = std::min(1.0, sw / sg);
+        point_to_point[s] = 0;
+      } else if (!allow_nearest) {
+        continue;  // too few points around the vertex: no reliable data term
       } else {
-        // No point close along the surface: pull towards the nearest point.
         const Vec3 d = pts[best_j] - xi;
-        const double kw = k * pw[best_j];
-        kd[node] += kw * Mat3::Identity();
-        fd[node] += kw * d;
         plane_point[s] = pts[best_j];
         plane_normal[s] = d.norm() > 0.0 ? Vec3(d.normalized()) : ni;
+        target_weight[s] = pw[best_j];
+        point_to_point[s] = 1;
       }
       has_plane[s] = 1;
       ++accepted;
     }
+    return accepted;
+  }
+
+  /// Growth of the rest shape about the mesh-frame origin that best explains the vertex → cloud
+  /// targets (least squares along the normals, pose held): the active-deformation prior.
+  void estimate_rest_scale() {
+    const Mat3 r = T_base_mesh.linear();
+    const Vec3 t = T_base_mesh.translation();
+    double num = 0.0, den = 0.0;
+    for (std::size_t s = 0; s < surface.vertex_count(); ++s) {
+      if (has_plane[s] == 0 || point_to_point[s] != 0) continue;
+      const auto node = static_cast<std::size_t>(surface.vertex_nodes[s]);
+      const Vec3& n = plane_normal[s];
+      const double along = n.dot(r * rest.nodes[node]);
+      num += target_weight[s] * along * n.dot(plane_point[s] - t);
+      den += target_weight[s] * along * along;
+    }
+    if (!(den > 0.0)) return;
+    const double lo = 1.0 / cfg.max_rest_scale;
+    model.set_rest_scale(std::clamp(num / den, lo, cfg.max_rest_scale));
+    place_fixed_nodes();
+  }
+
+  /// The fixed (base) nodes sit at their rest positions, T_base_mesh · (s · X): they follow the
+  /// growth of the rest shape, and never move otherwise.
+  void place_fixed_nodes() {
+    const double scale = model.rest_scale();
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      if (fixed[i] == 0) continue;
+      x[i] = T_base_mesh * (scale * rest.nodes[i]);
+      x_prev[i] = x[i];
+      u[i].setZero();
+    }
+  }
+
+  /// Fills kd/fd for the visible vertices at the current x. Returns accepted pairs.
+  std::size_t build_data_term() {
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      kd[i].setZero();
+      fd[i].setZero();
+    }
+    const double reach = cfg.max_correspondence_m;
+    const double reach2 = reach * reach;
+    const double gate1 = vertex_gate(reach);
+    std::size_t accepted = vertex_targets(gate1, reach, false);
+    const double k = cfg.data_stiffness_n_pm;
+    for (std::size_t s = 0; s < surface.vertex_count(); ++s) {
+      if (has_plane[s] == 0) continue;
+      const auto node = static_cast<std::size_t>(surface.vertex_nodes[s]);
+      const double kw = k * target_weight[s];
+      const Vec3 d = plane_point[s] - x[node];
+      if (point_to_point[s] != 0) {
+        kd[node] += kw * Mat3::Identity();
+        fd[node] += kw * d;
+      } else {
+        const Vec3& n = plane_normal[s];
+        kd[node] += kw * n * n.transpose();
+        fd[node] += kw * n.dot(d) * n;
+      }
+    }
+    if (cfg.adapt_rest_scale) estimate_rest_scale();
     // Cloud → mesh: each point pulls its nearest visible vertex (normal residual gated).
-    if (cfg.cloud_to_mesh_weight > 0.0 && out.visible_count > 0) {
+    if (cfg.cloud_to_mesh_weight > 0.0 && accepted > 0) {
       for (std::size_t s = 0; s < surface.vertex_count(); ++s) {
         vertex_pos[s] = x[static_cast<std::size_t>(surface.vertex_nodes[s])];
         c2m_sum[s].setZero();
         c2m_weight[s] = 0.0;
       }
-      vertex_grid.build(vertex_pos, reach, [&](std::size_t s) { return vis[s] != 0; });
+      // Only vertices the cloud supports (a vertex → cloud target) take point → vertex pairs.
+      vertex_grid.build(vertex_pos, reach, [&](std::size_t s) { return has_plane[s] != 0; });
+      pair_vertex.resize(pts.size());
+      pair_dn.resize(pts.size());
       scratch.clear();
       for (std::size_t j = 0; j < pts.size(); ++j) {
         double best = reach2;
@@ -409,25 +496,37 @@ struct FemTracker::Impl {
             best_s = s;
           }
         });
-        if (best >= reach2) continue;
-        const Vec3 d = pts[j] - vertex_pos[best_s];
-        const double dn =
-            d.dot(normals[static_cast<std::size_t>(surface.vertex_nodes[best_s])]);
-        if (std::abs(dn) > gate1) {
+        pair_vertex[j] = best < reach2 ? static_cast<int>(best_s) : -1;
+        if (pair_vertex[j] < 0) continue;
+        pair_dn[j] = (pts[j] - vertex_pos[best_s])
+                         .dot(normals[static_cast<std::size_t>(surface.vertex_nodes[best_s])]);
+        scratch.push_back(std::abs(pair_dn[j]));
+      }
+      // Own robust gate: these normal offsets are tighter than the vertex → cloud distances.
+      const double gate2 = std::clamp(cfg.gate_sigmas * 1.4826 * median(scratch),
+                                      0.5 * cfg.min_gate_m, gate1);
+      for (std::size_t j = 0; j < pts.size(); ++j) {
+        if (pair_vertex[j] < 0) continue;
+        if (std::abs(pair_dn[j]) > gate2) {
           ++out.outliers_rejected;
           continue;
         }
-        c2m_sum[best_s] += pw[j] * d;
-        c2m_weight[best_s] += pw[j];
+        const auto vs = static_cast<std::size_t>(pair_vertex[j]);
+        c2m_sum[vs] += pw[j] * (pts[j] - vertex_pos[vs]);
+        c2m_weight[vs] += pw[j];
         ++accepted;
       }
-      const double k = cfg.data_stiffness_n_pm * cfg.cloud_to_mesh_weight;
+      const double kc = cfg.data_stiffness_n_pm * cfg.cloud_to_mesh_weight;
       for (std::size_t s = 0; s < surface.vertex_count(); ++s) {
         if (!(c2m_weight[s] > 0.0)) continue;
         const auto node = static_cast<std::size_t>(surface.vertex_nodes[s]);
-        const double kw = k * std::min(1.0, c2m_weight[s]);
-        kd[node] += kw * Mat3::Identity();
-        fd[node] += kw * (c2m_sum[s] / c2m_weight[s]);
+        // Along the vertex normal only: a tangential pull towards the centroid of the vertex's
+        // points shears the mesh next to occlusion and silhouette edges (measured: +4 mm on
+        // occluded vertices in the synthetic balloon test).
+        const double kw = kc * std::min(1.0, c2m_weight[s]);
+        const Vec3& n = normals[node];
+        kd[node] += kw * n * n.transpose();
+        fd[node] += kw * n.dot(c2m_sum[s] / c2m_weight[s]) * n;
       }
     }
     return accepted;
@@ -471,34 +570,25 @@ struct FemTracker::Impl {
   // ---- rigid pre-registration ----
   void register_rigid(bool use_observed) {
     Eigen::Isometry3d pose = T_base_mesh;
+    const double scale = model.rest_scale();
     const double reach = 3.0 * cfg.max_correspondence_m;
-    const double reach2 = reach * reach;
     cloud_grid.build(pts, reach, [](std::size_t) { return true; });
     for (int it = 0; it < cfg.rigid_iterations; ++it) {
-      for (std::size_t i = 0; i < x.size(); ++i) x[i] = pose * rest.nodes[i];
+      for (std::size_t i = 0; i < x.size(); ++i) x[i] = pose * (scale * rest.nodes[i]);
       compute_vertex_normals(x, surface, normals);
       compute_visibility(use_observed);
       reg_src.clear();
       reg_dst.clear();
       reg_w.clear();
       scratch.clear();
+      (void)vertex_targets(reach, reach, true);
       for (std::size_t s = 0; s < surface.vertex_count(); ++s) {
-        if (vis[s] == 0) continue;
-        const Vec3& xi = x[static_cast<std::size_t>(surface.vertex_nodes[s])];
-        double best = reach2;
-        std::uint32_t best_j = 0;
-        cloud_grid.for_each_near(xi, [&](std::uint32_t j) {
-          const double d2 = (pts[j] - xi).squaredNorm();
-          if (d2 < best) {
-            best = d2;
-            best_j = j;
-          }
-        });
-        if (best >= reach2) continue;
-        reg_src.push_back(rest.nodes[static_cast<std::size_t>(surface.vertex_nodes[s])]);
-        reg_dst.push_back(pts[best_j]);
-        reg_w.push_back(pw[best_j]);
-        scratch.push_back(std::sqrt(best));
+        if (has_plane[s] == 0) continue;
+        const auto node = static_cast<std::size_t>(surface.vertex_nodes[s]);
+        reg_src.push_back(scale * rest.nodes[node]);
+        reg_dst.push_back(plane_point[s]);
+        reg_w.push_back(target_weight[s]);
+        scratch.push_back((plane_point[s] - x[node]).norm());
       }
       if (reg_src.size() < 6) break;
       // Trim: pairs beyond 2.5 median distances (and the minimum gate) are outliers.
@@ -506,13 +596,26 @@ struct FemTracker::Impl {
       for (std::size_t k = 0; k < reg_src.size(); ++k) {
         if ((reg_dst[k] - pose * reg_src[k]).norm() > trim) reg_w[k] = 0.0;
       }
-      Eigen::Isometry3d fitted;
-      if (!fit_rigid(reg_src, reg_dst, reg_w, fitted)) break;
+      Eigen::Isometry3d fitted = pose;
+      if (cfg.register_rotation) {
+        if (!fit_rigid(reg_src, reg_dst, reg_w, fitted)) break;
+      } else {
+        // Translation only: t = weighted mean of (dst − R src) with R held.
+        double sw = 0.0;
+        Vec3 sum = Vec3::Zero();
+        for (std::size_t k = 0; k < reg_src.size(); ++k) {
+          sw += reg_w[k];
+          sum += reg_w[k] * (reg_dst[k] - pose.linear() * reg_src[k]);
+        }
+        if (!(sw > 0.0)) break;
+        fitted.translation() = sum / sw;
+      }
       const double change = (fitted.matrix() - pose.matrix()).norm();
       pose = fitted;
       if (change < 1e-7) break;
     }
     T_base_mesh = pose;
+    model.set_rest_scale(1.0);
     for (std::size_t i = 0; i < x.size(); ++i) {
       x[i] = pose * rest.nodes[i];
       x_prev[i] = x[i];
@@ -538,11 +641,14 @@ struct FemTracker::Impl {
   }
 
   void write_output() {
+    out.visible_count = 0;
     for (std::size_t s = 0; s < surface.vertex_count(); ++s) {
       const auto node = static_cast<std::size_t>(surface.vertex_nodes[s]);
       out.positions_m[s] = x[node];
       out.normals[s] = normals[node];
-      out.visible[s] = vis[s];
+      // Visible = seen by the camera and supported by the cloud: it had a data term.
+      out.visible[s] = has_plane[s];
+      out.visible_count += has_plane[s];
     }
     const std::size_t free = free_vertex_count();
     out.visible_fraction =
@@ -611,6 +717,7 @@ struct FemTracker::Impl {
       out.residual_rms_m = residual_rms();
     } else {
       std::fill(vis.begin(), vis.end(), 0);
+      std::fill(has_plane.begin(), has_plane.end(), 0);
       out.visible_count = 0;
       for (std::size_t i = 0; i < x.size(); ++i) {
         kd[i].setZero();
@@ -620,6 +727,7 @@ struct FemTracker::Impl {
       out.iterations = 1;
     }
     for (std::size_t i = 0; i < x.size(); ++i) v[i] = u[i] / h;
+    out.rest_scale = model.rest_scale();
     write_output();
 
     const bool bad = !have_points || out.visible_count == 0 ||

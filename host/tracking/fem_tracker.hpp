@@ -17,7 +17,9 @@
 //      weighted by the cloud's per-point weights (which fall off near the mask contour); one
 //      Newton step of the implicit Euler equations
 //        (M + h·C + h²·(K + K_d)) Δx = M (x̃ − x) + h² (f_elastic + f_data) − h·C (x − x_n),
-//      C = α M + β K, solved by PCG warm-started from the previous frame's correction. Occluded
+//      C = α M + β K, solved by PCG warm-started from the current estimate (the prediction on
+//      the first update). With adapt_rest_scale the rest shape grows uniformly to fit the
+//      visible data before each solve (active deformation: breathing, inflating). Occluded
 //      vertices get no data term and follow the elastic and inertial forces; the base nodes
 //      (TetMesh::fixed) never move.
 //
@@ -56,16 +58,24 @@ struct FemTrackerConfig {
   /// Use the difference of capture times as h when it lies in [h/4, 4h].
   bool use_capture_times = true;
   // Data term.
-  double data_stiffness_n_pm = 400.0;  ///< spring constant of a fully weighted vertex [N/m]
+  double data_stiffness_n_pm = 2000.0;  ///< spring constant of a fully weighted vertex [N/m]
   /// Relative weight of the point → vertex direction (against vertex → points, weight 1).
   double cloud_to_mesh_weight = 0.25;
   /// Radius of the neighbourhood whose points make a vertex's point-to-plane target [m].
   double vertex_neighbourhood_m = 0.004;
+  /// A vertex gets a data term only with this many points around it (stray points and
+  /// outliers alone do not make a vertex visible).
+  int min_support_points = 3;
   /// Correspondences farther than this are never used [m].
   double max_correspondence_m = 0.02;
   /// Gate: residuals above max(min_gate, gate_sigmas · robust scale) are rejected as outliers.
   double gate_sigmas = 3.0;
   double min_gate_m = 0.003;  ///< [m]
+  /// Active-deformation prior: every update fits a uniform growth s of the rest shape about the
+  /// mesh-frame origin to the visible data (rest shape s·X), so that occluded parts of a
+  /// breathing/inflating object follow the growth instead of resisting it. s ∈ [1/max, max].
+  bool adapt_rest_scale = true;
+  double max_rest_scale = 1.5;
   // Solver.
   int iterations = 2;              ///< correspondence + Newton updates per frame
   int cg_max_iterations = 40;      ///< per update
@@ -78,6 +88,9 @@ struct FemTrackerConfig {
   double min_view_cosine = 0.1;
   // Rigid pre-registration and loss.
   int rigid_iterations = 20;
+  /// Also fit the rotation in the pre-registration. Off by default: a dome's visible part is
+  /// invariant to rotations about its centre, so only the translation is observable.
+  bool register_rotation = false;
   double lost_residual_m = 0.01;     ///< residual RMS above this …
   double min_visible_fraction = 0.05;  ///< … or visible fraction below this …
   int lost_after_frames = 5;         ///< … for this many frames in a row: lost, re-register
@@ -105,6 +118,7 @@ struct TrackedFrame {
   std::size_t visible_count = 0;
   double visible_fraction = 0.0;  ///< visible_count / number of surface vertices not fixed
   double residual_rms_m = 0.0;    ///< RMS of the accepted vertex → cloud distances after update
+  double rest_scale = 1.0;        ///< growth of the rest shape (1 without adapt_rest_scale)
   int iterations = 0;             ///< data-driven updates done
   int cg_iterations = 0;          ///< CG iterations summed over the updates
   double time_s = 0.0;            ///< wall time of track()

@@ -1,0 +1,2 @@
+imp_test(fem_tracker_test SOURCES fem_tracker_test.cpp synthetic_balloon.cpp
+  DEPS imp_fem_tracker LABELS unit TIMEOUT 120)

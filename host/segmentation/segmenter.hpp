@@ -64,7 +64,7 @@ struct SegmentationConfig {
   double depth_quantile = 0.01; ///< the object's near/far depth: these quantiles of its depths
   double refine_band_px = 6.0;  ///< half-width of the full-resolution refinement band
   double refine_smoothing_px = 1.0;  ///< σ of the Gaussian smoothing the band's scores (0: none)
-  double keep_component_fraction = 0.05; ///< keep components ≥ this × the largest (1: largest)
+  double keep_component_fraction = 0.002; ///< keep components ≥ this × the largest (1: largest)
   int min_area_px = 400;        ///< a smaller result counts as lost (re-initialise next frame)
   SegmentationPrior prior;
 };

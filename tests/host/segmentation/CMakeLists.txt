@@ -8,3 +8,6 @@ imp_test(segmenter_test SOURCES segmenter_test.cpp
          DEPS imp_segmentation imp_test_synthetic_scene)
 imp_benchmark(segmenter_bench SOURCES segmenter_bench.cpp
               DEPS imp_segmentation imp_test_synthetic_scene opencv_core opencv_imgproc)
+# Frames from the simulator (MuJoCo world + CPU renderer); the arm sweeps over the balloon.
+imp_test(segmenter_sim_test SOURCES segmenter_sim_test.cpp
+         DEPS imp_segmentation imp_sim TIMEOUT 120)

@@ -1,3 +1,159 @@
-#include <benchmark/benchmark.h>
+// Segmentation speed on one core, 640×480: the coarse-to-fine Segmenter beside full-resolution
+// cv::grabCut on the same frames, in the same run. Frames: the ray-cast breathing balloon with the
+// arm sweeping across it (hiding 30–50 %), played forwards then backwards so tracking never
+// jumps. cv::grabCut tracks too: its own previous result (the true mask before its first frame)
+// becomes the trimap (eroded 12 px: sure object; dilated 16 px: probable; beyond: background),
+// then `kGrabCutIterations` iterations with GC_INIT_WITH_MASK on the full image.
+//
+// Per-frame times are thread CPU times (the machine is shared); the summary printed after the
+// benchmarks gives medians, the ratio and the IoU of both against the ray-cast truth.
+#include <algorithm>
+#include <cstdio>
+#include <ctime>
+#include <vector>
 
-BENCHMARK_MAIN();
+#include <benchmark/benchmark.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "host/segmentation/segmenter.hpp"
+#include "tests/host/segmentation/synthetic_scene.hpp"
+
+namespace imp::host {
+namespace {
+
+constexpr int kFrames = 30;
+constexpr int kGrabCutIterations = 3;
+
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
+const std::vector<test::SyntheticFrame>& frames() {
+  static const std::vector<test::SyntheticFrame> f = test::breathing_sequence(kFrames, 7);
+  return f;
+}
+
+// Frame index of step s of the forwards-backwards playback.
+std::size_t ping_pong(std::size_t s) {
+  const std::size_t period = 2 * kFrames - 2;
+  const std::size_t p = s % period;
+  return p < kFrames ? p : period - p;
+}
+
+struct Summary {
+  std::vector<double> ms;
+  std::vector<double> iou;
+};
+Summary g_ours;
+Summary g_grabcut;
+
+SegmentationConfig config() {
+  SegmentationConfig c;
+  c.prior.kind = SegmentationPrior::Kind::kBaseBox;
+  return c;
+}
+
+void BM_CoarseToFineSegmenter(benchmark::State& state) {
+  cv::setNumThreads(0);
+  const auto& f = frames();
+  Segmenter seg(config());
+  Mask out;
+  (void)seg.segment(f[0].frame, out);  // initialise from the prior (not timed)
+  std::size_t step = 1;
+  for (auto _ : state) {
+    const std::size_t k = ping_pong(step++);
+    const double t0 = thread_cpu_ms();
+    const SegmentationResult r = seg.segment(f[k].frame, out);
+    const double t1 = thread_cpu_ms();
+    benchmark::DoNotOptimize(r);
+    g_ours.ms.push_back(t1 - t0);
+    g_ours.iou.push_back(intersection_over_union(out, f[k].object));
+  }
+}
+BENCHMARK(BM_CoarseToFineSegmenter)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+void BM_FullResolutionGrabCut(benchmark::State& state) {
+  cv::setNumThreads(0);
+  const auto& f = frames();
+  const int w = f[0].frame.width();
+  const int h = f[0].frame.height();
+  const cv::Mat fg_kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(25, 25));
+  const cv::Mat search_kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(33, 33));
+  cv::Mat prev, sure, search, trimap, bgd, fgd;
+  Mask out;
+  out.reshape(w, h);
+  std::size_t step = 1;
+  for (auto _ : state) {
+    const std::size_t k = ping_pong(step);
+    const std::size_t k_prev = ping_pong(step - 1);
+    ++step;
+    if (prev.empty()) {
+      prev = cv::Mat(h, w, CV_8UC1, const_cast<std::uint8_t*>(f[k_prev].object.data.data())).clone();
+    }
+    const cv::Mat bgr(h, w, CV_8UC3, const_cast<std::uint8_t*>(f[k].frame.bgr.data()));
+    const double t0 = thread_cpu_ms();
+    cv::erode(prev, sure, fg_kernel);
+    cv::dilate(prev, search, search_kernel);
+    trimap.create(h, w, CV_8UC1);
+    trimap.setTo(cv::GC_BGD);
+    trimap.setTo(cv::GC_PR_BGD, search);
+    trimap.setTo(cv::GC_PR_FGD, prev);
+    trimap.setTo(cv::GC_FGD, sure);
+    cv::grabCut(bgr, trimap, cv::Rect(), bgd, fgd, kGrabCutIterations, cv::GC_INIT_WITH_MASK);
+    const double t1 = thread_cpu_ms();
+    for (std::size_t i = 0; i < out.data.size(); ++i) {
+      out.data[i] = (trimap.data[i] & 1) ? Mask::kObject : Mask::kBackground;
+      prev.data[i] = out.data[i];
+    }
+    g_grabcut.ms.push_back(t1 - t0);
+    g_grabcut.iou.push_back(intersection_over_union(out, f[k].object));
+  }
+}
+BENCHMARK(BM_FullResolutionGrabCut)->Unit(benchmark::kMillisecond)->Iterations(12);
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+double minimum(const std::vector<double>& v) {
+  return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end());
+}
+double mean(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x;
+  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+}
+
+}  // namespace
+}  // namespace imp::host
+
+int main(int argc, char** argv) {
+  using namespace imp::host;
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  (void)frames();  // render before timing anything
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  const double ours = median(g_ours.ms);
+  const double theirs = median(g_grabcut.ms);
+  if (!g_ours.ms.empty()) {
+    std::printf("coarse-to-fine Segmenter: median %.2f ms/frame CPU = %.0f frames/s on one core "
+                "(%zu frames), IoU min %.4f mean %.4f\n",
+                ours, 1e3 / ours, g_ours.ms.size(), minimum(g_ours.iou), mean(g_ours.iou));
+  }
+  if (!g_grabcut.ms.empty()) {
+    std::printf("full-resolution cv::grabCut (%d iterations): median %.1f ms/frame CPU "
+                "(%zu frames), IoU min %.4f mean %.4f\n",
+                kGrabCutIterations, theirs, g_grabcut.ms.size(), minimum(g_grabcut.iou),
+                mean(g_grabcut.iou));
+  }
+  if (ours > 0.0 && theirs > 0.0) {
+    std::printf("speed-up (median full-resolution grabCut / median Segmenter): %.1fx\n",
+                theirs / ours);
+  }
+  return 0;
+}

@@ -31,6 +31,10 @@ struct PipelineOptions {
 };
 
 struct PipelineConfig {
+  /// The stages' defaults, except that segmentation starts from the base-frame box around the
+  /// simulated balloon (SegmentationPrior::Kind::kBaseBox) rather than the whole image.
+  PipelineConfig() { segmentation.prior.kind = SegmentationPrior::Kind::kBaseBox; }
+
   SegmentationConfig segmentation;
   PointCloudConfig point_cloud;
   ObjectMeshConfig object;

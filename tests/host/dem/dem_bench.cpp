@@ -1,9 +1,9 @@
 // Cost of one Discrete Exponential Map on a ~1000-vertex patch (DESIGN.md §9: ≥ 5000 patches/s),
 // beside two baselines measured in the same run on the same mesh:
-//   BM_DijkstraBaseline   plain Dijkstra edge-length distances with std::priority_queue (the
+//   BM_Dem_Baseline       plain Dijkstra edge-length distances with std::priority_queue (the
 //                         cheapest "geodesic" a DEM can be compared with);
 //   BM_VertexNormals      the angle-weighted vertex normals the pipeline computes every frame.
-// Read `patches_per_s` (items per second) and the ratio BM_Dem / BM_DijkstraBaseline.
+// Read `patches_per_s` (items per second); `imp bench` pairs BM_Dem with BM_Dem_Baseline.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -55,7 +55,7 @@ void BM_Dem(benchmark::State& state) {
 }
 BENCHMARK(BM_Dem)->Repetitions(5)->ReportAggregatesOnly(true);
 
-void BM_DijkstraBaseline(benchmark::State& state) {
+void BM_Dem_Baseline(benchmark::State& state) {
   const Patch& p = patch();
   const std::size_t n = p.mesh.vertices.size();
   std::vector<double> dist(n);
@@ -90,7 +90,7 @@ void BM_DijkstraBaseline(benchmark::State& state) {
   state.counters["patches_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_DijkstraBaseline)->Repetitions(5)->ReportAggregatesOnly(true);
+BENCHMARK(BM_Dem_Baseline)->Repetitions(5)->ReportAggregatesOnly(true);
 
 void BM_VertexNormals(benchmark::State& state) {
   const Patch& p = patch();

@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "tools/eval/process.hpp"
+#include "tools/eval/target_loop_latency.hpp"
 #include "tools/report/report.hpp"
 
 namespace imp::eval {
@@ -334,7 +335,8 @@ LatencyRun run_latency(const LatencyOptions& options) {
   if (!ct.start(argv, ct_log, ct_log, error)) {
     run.cyclictest_problem = error;
   }
-  run.loop = run_reference_loop(options);
+  run.loop = options.loop == LoopKind::kTarget ? run_target_loop(options, options.urdf)
+                                               : run_reference_loop(options);
   if (ct.pid() > 0) {
     if (!ct.wait_for(15.0)) {
       ct.stop();
@@ -419,7 +421,8 @@ std::string format_latency(const LatencyRun& run, const LatencyOptions& options)
                   static_cast<unsigned long long>(s.count));
     out += b;
   };
-  row("reference loop: wake-up", run.loop.wake);
+  row(options.loop == LoopKind::kTarget ? "target loop: wake-up" : "reference loop: wake-up",
+      run.loop.wake);
   if (run.cyclictest_ran) {
     row("cyclictest: wake-up", run.cyclictest);
     std::snprintf(b, sizeof b, "%-34s %9.2f %9.2f %9.2f %9.2f\n", "ratio loop / cyclictest",
@@ -431,7 +434,9 @@ std::string format_latency(const LatencyRun& run, const LatencyOptions& options)
   } else {
     out += "cyclictest: did not run — " + run.cyclictest_problem + "\n";
   }
-  row("reference loop: compute", run.loop.compute);
+  row(options.loop == LoopKind::kTarget ? "target loop: compute (tick)"
+                                       : "reference loop: compute",
+      run.loop.compute);
   out += "\nloop measured: " + run.loop.label + "\n";
   std::snprintf(b, sizeof b, "missed deadlines (ticks > 1 period late, skipped): %llu\n",
                 static_cast<unsigned long long>(run.loop.missed_deadlines));

@@ -2,10 +2,11 @@
 // cyclictest (rt-tests) at the same period and priority, run at the same time (docs/latency.md).
 //
 // Wake-up latency = the time the loop thread runs again after clock_nanosleep(TIMER_ABSTIME)
-// minus the deadline it asked for (what cyclictest measures). The loop measured here is
-// run_reference_loop(): the target's tick discipline (absolute-time CLOCK_MONOTONIC sleeps,
-// SCHED_FIFO, mlockall, prefaulted stack, preallocated sample buffer) with a fixed stand-in
-// compute load per tick; it is labelled as such in every output.
+// minus the deadline it asked for (what cyclictest measures). The loop measured is, by default,
+// the target's own RealtimeLoop around a real Controller::tick() (run_target_loop(),
+// target_loop_latency.hpp), or with LoopKind::kReference run_reference_loop(): the same tick
+// discipline (absolute-time CLOCK_MONOTONIC sleeps, SCHED_FIFO, mlockall, prefaulted stack,
+// preallocated sample buffer) with a fixed stand-in compute per tick. Outputs name the loop.
 #pragma once
 
 #include <cstddef>
@@ -17,11 +18,15 @@
 
 namespace imp::eval {
 
+enum class LoopKind { kTarget, kReference };
+
 struct LatencyOptions {
+  LoopKind loop = LoopKind::kTarget;
+  std::string urdf;                 ///< target loop: the arm model (empty: the source tree's)
   double seconds = 10.0;            ///< run length of both measurements [s], 1..3600
   int priority = 80;                ///< SCHED_FIFO priority, 1..99, the same for both
   std::int64_t period_us = 5000;    ///< 5 ms = 200 Hz
-  std::int64_t work_us = 20;        ///< stand-in compute per tick (busy loop) [µs]
+  std::int64_t work_us = 20;        ///< reference loop: stand-in compute per tick [µs]
   int cpu = -1;                     ///< pin both to this CPU (-1: no pinning)
   std::string cyclictest = "cyclictest";
   std::string out_dir;              ///< histograms (CSV, PNG) and results.json; empty: none

@@ -86,6 +86,19 @@ const char* quantity_name(Quantity q, Track track) {
   return track == Track::kRobot ? "β" : "α";
 }
 
+std::size_t find_table1_condition(PathKind path, double still_radius_m, double frequency_hz) {
+  for (std::size_t c = 0; c < kTable1Conditions; ++c) {
+    const Condition& k = kTable1Columns[c];
+    if (k.path != path) continue;
+    if (frequency_hz > 0.0) {
+      if (k.frequency_hz > 0.0 && std::abs(k.frequency_hz - frequency_hz) <= 0.01) return c;
+    } else if (still_radius_m > 0.0) {
+      if (k.still_radius_m > 0.0 && std::abs(k.still_radius_m - still_radius_m) <= 0.002) return c;
+    }
+  }
+  return kTable1Conditions;
+}
+
 const char* quantity_unit(Quantity q) { return q == Quantity::kR ? "cm" : "10⁻² rad"; }
 
 // m → cm and rad → 10⁻² rad are both a factor 100.

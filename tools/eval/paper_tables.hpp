@@ -55,6 +55,11 @@ inline constexpr std::array<Condition, kTable1Conditions> kTable1Columns = {{
     {"Def. comb. 0.5 Hz", "deforming_combined_05hz", PathKind::kCombined, 0.0, 0.5},
 }};
 
+/// The Table I column of a scenario: the path kind, a still radius (> 0) or a deformation
+/// frequency (> 0). Matches within 2 mm / 0.01 Hz; returns kTable1Conditions when none fits.
+[[nodiscard]] std::size_t find_table1_condition(PathKind path, double still_radius_m,
+                                                double frequency_hz);
+
 /// Table I: kTable1[quantity][track][condition]. Every (quantity, track) pair is published
 /// (α for IMP/DVP/DVPO, β for Robot).
 using Table1Row = std::array<Cell, kTable1Conditions>;

@@ -16,17 +16,21 @@ namespace {
 constexpr const char* kHelp =
     "usage: imp latency --seconds N [--priority P] [options]\n"
     "\n"
-    "Runs, at the same time and for N seconds, a 200 Hz SCHED_FIFO loop in the target's tick\n"
-    "discipline (absolute-time clock_nanosleep on CLOCK_MONOTONIC, mlockall, prefaulted stack,\n"
-    "a fixed stand-in compute per tick) and cyclictest (rt-tests) at the same period and\n"
-    "priority; prints wake-up latency p50/p99/p99.9/max of both, their ratio and the loop's\n"
-    "compute time. Needs SCHED_FIFO: refuses with a how-to when it cannot have it.\n"
+    "Runs, at the same time and for N seconds, the target's 200 Hz real-time loop\n"
+    "(target/control RealtimeLoop: SCHED_FIFO, absolute-time clock_nanosleep, mlockall,\n"
+    "prefaulted stack, around a real Controller::tick() with emulated actuators on an\n"
+    "in-process CAN bus) and cyclictest (rt-tests) at the same period and priority; prints\n"
+    "wake-up latency p50/p99/p99.9/max of both, their ratio and the tick's compute time.\n"
+    "Needs SCHED_FIFO: refuses with a how-to when it cannot have it.\n"
     "\n"
     "options:\n"
     "  --seconds N        run length, 1..3600 (required)\n"
     "  --priority P       SCHED_FIFO priority of both, 1..99 (default 80)\n"
     "  --period-us U      period (default 5000 = 200 Hz)\n"
-    "  --work-us W        stand-in compute per tick (default 20)\n"
+    "  --loop KIND        target (default) or reference: a loop of the same discipline with\n"
+    "                     a stand-in compute instead of the controller\n"
+    "  --work-us W        reference loop: stand-in compute per tick (default 20)\n"
+    "  --urdf FILE        target loop: the arm model (default: target/robot/imp_arm5.urdf)\n"
     "  --cpu C            pin both to CPU C (default: not pinned)\n"
     "  --cyclictest PATH  the cyclictest binary (default: cyclictest in PATH)\n"
     "  --out DIR          write latency_histogram.csv/.png, the cyclictest histogram and\n"
@@ -71,6 +75,17 @@ int run_latency(int argc, char** argv) {
       o.priority = static_cast<int>(parse_integer(a, value()));
     } else if (a == "--period-us") {
       o.period_us = parse_integer(a, value());
+    } else if (a == "--loop") {
+      const std::string kind = value();
+      if (kind == "target") {
+        o.loop = eval::LoopKind::kTarget;
+      } else if (kind == "reference") {
+        o.loop = eval::LoopKind::kReference;
+      } else {
+        throw std::invalid_argument("--loop: '" + kind + "' is not target or reference");
+      }
+    } else if (a == "--urdf") {
+      o.urdf = value();
     } else if (a == "--work-us") {
       o.work_us = parse_integer(a, value());
     } else if (a == "--cpu") {
@@ -99,7 +114,7 @@ int run_latency(int argc, char** argv) {
   return run.cyclictest_ran ? 0 : 1;
 }
 
-const Registrar kRegistrar({"latency", "wake-up latency of a 200 Hz SCHED_FIFO loop vs cyclictest",
+const Registrar kRegistrar({"latency", "wake-up latency of the 200 Hz target loop vs cyclictest",
                             &run_latency});
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "tools/eval/process.hpp"
+#include "tools/eval/target_loop_latency.hpp"
 
 namespace imp::eval {
 namespace {
@@ -78,6 +79,7 @@ TEST(Latency, ShortRunMeasuresBothSides) {
   LatencyOptions o;
   o.seconds = 1.0;
   o.priority = 10;  // low: a test must not starve the machine
+  o.loop = LoopKind::kReference;
   const LatencyRun run = run_latency(o);
   EXPECT_GT(run.loop.wake.count, 150u);
   EXPECT_GT(run.loop.wake.p50_us, 0.0);
@@ -87,6 +89,20 @@ TEST(Latency, ShortRunMeasuresBothSides) {
   EXPECT_GT(run.cyclictest.count, 150u);
   EXPECT_GT(run.p99_ratio, 0.0);
   EXPECT_NE(format_latency(run, o).find("ratio loop / cyclictest"), std::string::npos);
+}
+
+TEST(Latency, TargetLoopRecordsItsOwnHistograms) {
+  if (!check_realtime_privileges(10).empty()) GTEST_SKIP() << "no SCHED_FIFO here";
+  LatencyOptions o;
+  o.seconds = 1.0;
+  o.priority = 10;
+  const LoopResult r = run_target_loop(o);
+  EXPECT_GT(r.wake.count, 150u);
+  EXPECT_LE(r.wake.p50_us, r.wake.p99_us);
+  EXPECT_LE(r.wake.p99_us, r.wake.max_us + 1e-9);
+  EXPECT_GT(r.compute.count, 150u);
+  EXPECT_GT(r.compute.max_us, 0.0);
+  EXPECT_NE(r.label.find("RealtimeLoop"), std::string::npos);
 }
 
 }  // namespace

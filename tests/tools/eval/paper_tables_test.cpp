@@ -47,6 +47,13 @@ TEST(PaperTables, HoldThePublishedFigures) {
   }
 }
 
+TEST(PaperTables, FindsTheColumnOfAScenario) {
+  EXPECT_EQ(find_table1_condition(PathKind::kCircle, 0.0, 0.5), 3u);
+  EXPECT_EQ(find_table1_condition(PathKind::kCombined, 0.11, 0.0), 5u);
+  EXPECT_EQ(find_table1_condition(PathKind::kCircle, 0.105, 0.0), kTable1Conditions);
+  EXPECT_EQ(find_table1_condition(PathKind::kCombined, 0.0, 0.3), kTable1Conditions);
+}
+
 TEST(PaperTables, GoalsPassWhenImpIsATenthOfThePaper) {
   Table1Measured m;
   // 0.0002 m = 0.02 cm and 0.0002 rad = 0.02 ×10⁻² rad: under every third of the paper.

@@ -1,0 +1,1 @@
+imp_test(recording_test SOURCES recording_test.cpp DEPS imp_host_camera TIMEOUT 60)

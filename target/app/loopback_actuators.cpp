@@ -16,7 +16,9 @@ LoopbackActuators::LoopbackActuators(bus::CanBus& bus, const bus::JointBusConfig
   }
 }
 
-LoopbackActuators::~LoopbackActuators() { stop(); }
+LoopbackActuators::~LoopbackActuators() {
+  stop();
+}
 
 void LoopbackActuators::start() {
   stop_ = false;

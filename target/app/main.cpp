@@ -36,9 +36,12 @@ namespace {
 using namespace imp;
 
 std::atomic<bool> g_stop{false};
-extern "C" void on_signal(int) { g_stop.store(true); }
+extern "C" void on_signal(int) {
+  g_stop.store(true);
+}
 
-constexpr const char* kHelp = R"(imp-target — the imp controller: planner, stiffness law, modes and safety at 200 Hz.
+constexpr const char* kHelp =
+    R"(imp-target — the imp controller: planner, stiffness law, modes and safety at 200 Hz.
 
 Usage: imp-target [options]
 
@@ -149,7 +152,9 @@ class SnapshotPlayer {
     if (controller_.offer_topology(*topology_, &error) != control::OfferStatus::kOk)
       throw std::runtime_error(in_.source + " topology: " + error);
   }
-  [[nodiscard]] std::uint32_t triangles() const { return topology_ ? topology_->triangle_count : 0; }
+  [[nodiscard]] std::uint32_t triangles() const {
+    return topology_ ? topology_->triangle_count : 0;
+  }
   [[nodiscard]] std::uint32_t vertices() const { return topology_ ? topology_->vertex_count : 0; }
 
   void start() {
@@ -203,7 +208,9 @@ class SnapshotPlayer {
   std::atomic<std::uint64_t> offered_{0}, rejected_{0};
 };
 
-double us(std::int64_t ns) { return static_cast<double>(ns) * 1e-3; }
+double us(std::int64_t ns) {
+  return static_cast<double>(ns) * 1e-3;
+}
 
 void print_hist(const char* name, const rt::Histogram& h) {
   std::printf("  %-16s n=%llu  p50=%.1f us  p99=%.1f us  p99.9=%.1f us  max=%.1f us\n", name,
@@ -223,7 +230,8 @@ int run(const Options& opt) {
     cfg.can = opt.can;
     if (cfg.can != "loopback" && cfg.can.rfind("unix:", 0) != 0 &&
         cfg.can.rfind("socketcan:", 0) != 0)
-      throw std::invalid_argument("--can: '" + cfg.can + "' is not loopback, unix:PATH or socketcan:IFACE");
+      throw std::invalid_argument("--can: '" + cfg.can +
+                                  "' is not loopback, unix:PATH or socketcan:IFACE");
   }
   if (opt.seconds >= 0.0) cfg.seconds = opt.seconds;
   if (cfg.urdf.empty()) cfg.urdf = IMP_DEFAULT_URDF;
@@ -232,7 +240,8 @@ int run(const Options& opt) {
     return 0;
   }
   if (!opt.write_demo.empty()) {
-    if (const std::string e = app::write_demo_files(cfg.input.demo, opt.write_demo, 30.0); !e.empty())
+    if (const std::string e = app::write_demo_files(cfg.input.demo, opt.write_demo, 30.0);
+        !e.empty())
       throw std::runtime_error(e);
     std::printf("wrote %s/topology.txt and %s/snapshots.bin\n", opt.write_demo.c_str(),
                 opt.write_demo.c_str());
@@ -259,7 +268,8 @@ int run(const Options& opt) {
   std::unique_ptr<app::LoopbackActuators> loopback;
   if (g_loopback_far_end) {
     robot::RobotWorkspace ws(model);
-    robot::JointVector seed = robot::JointVector::Zero(static_cast<Eigen::Index>(model.num_joints()));
+    robot::JointVector seed =
+        robot::JointVector::Zero(static_cast<Eigen::Index>(model.num_joints()));
     if (seed.size() >= 4) seed.segment(1, 3) << 0.3, 0.6, 0.6;
     const auto& l = cfg.loopback;
     const robot::IkResult ik = robot::solve_tool_ik(
@@ -269,7 +279,8 @@ int run(const Options& opt) {
       throw std::invalid_argument("[loopback] tool_position is not reachable (IK residual " +
                                   std::to_string(ik.residual) + ")");
     std::array<double, proto::kMaxJoints> q{};
-    for (Eigen::Index j = 0; j < ik.q_rad.size(); ++j) q[static_cast<std::size_t>(j)] = ik.q_rad[j];
+    for (Eigen::Index j = 0; j < ik.q_rad.size(); ++j)
+      q[static_cast<std::size_t>(j)] = ik.q_rad[j];
     loopback = std::make_unique<app::LoopbackActuators>(*g_loopback_far_end, cfg.bus, q);
     loopback->start();
   }
@@ -285,15 +296,17 @@ int run(const Options& opt) {
   player.load();
 
   const control::Footprint fp = controller->footprint();
-  std::printf("imp-target: %s, %zu joints, bus %s, %.0f Hz\n", cfg.urdf.c_str(),
-              model.num_joints(), can->name(), cfg.controller.rate_hz);
-  std::printf("capacities: %zu patch vertices, %zu triangles, %zu path segments, %zu joints, "
-              "telemetry ring %zu ticks, teach buffer %zu samples\n",
-              proto::kMaxPatchVertices, proto::kMaxPatchTriangles, proto::kMaxPathSegments,
-              proto::kMaxJoints, control::kTelemetryCapacity, control::kMaxTeachSamples);
-  std::printf("fixed memory footprint: %zu bytes (controller %zu, topology slots %zu, snapshot "
-              "slots %zu, task slots %zu)\n",
-              fp.total(), fp.controller_bytes, fp.topology_bytes, fp.snapshot_bytes, fp.task_bytes);
+  std::printf("imp-target: %s, %zu joints, bus %s, %.0f Hz\n", cfg.urdf.c_str(), model.num_joints(),
+              can->name(), cfg.controller.rate_hz);
+  std::printf(
+      "capacities: %zu patch vertices, %zu triangles, %zu path segments, %zu joints, "
+      "telemetry ring %zu ticks, teach buffer %zu samples\n",
+      proto::kMaxPatchVertices, proto::kMaxPatchTriangles, proto::kMaxPathSegments,
+      proto::kMaxJoints, control::kTelemetryCapacity, control::kMaxTeachSamples);
+  std::printf(
+      "fixed memory footprint: %zu bytes (controller %zu, topology slots %zu, snapshot "
+      "slots %zu, task slots %zu)\n",
+      fp.total(), fp.controller_bytes, fp.topology_bytes, fp.snapshot_bytes, fp.task_bytes);
   std::printf("input: %s (%u vertices, %u triangles), task: %s in %s, %.1f s\n",
               cfg.input.source.c_str(), player.vertices(), player.triangles(),
               cfg.task.kind.c_str(), cfg.task.space.c_str(), task.path.duration_s);
@@ -311,11 +324,12 @@ int run(const Options& opt) {
     return 3;
   }
   const control::RealtimeReport& rr = loop.report();
-  std::printf("real-time: SCHED_FIFO %s (priority %d), memory %s, stack prefaulted %lld bytes, "
-              "cpu %d%s%s\n",
-              rr.sched_fifo ? "on" : "off", rr.priority, rr.memory_locked ? "locked" : "not locked",
-              static_cast<long long>(rr.stack_prefaulted_bytes), rr.cpu,
-              rr.notes.empty() ? "" : "; not obtained: ", rr.notes.c_str());
+  std::printf(
+      "real-time: SCHED_FIFO %s (priority %d), memory %s, stack prefaulted %lld bytes, "
+      "cpu %d%s%s\n",
+      rr.sched_fifo ? "on" : "off", rr.priority, rr.memory_locked ? "locked" : "not locked",
+      static_cast<long long>(rr.stack_prefaulted_bytes), rr.cpu,
+      rr.notes.empty() ? "" : "; not obtained: ", rr.notes.c_str());
   std::fflush(stdout);
   player.start();
 
@@ -337,14 +351,14 @@ int run(const Options& opt) {
     }
     const std::int64_t now = rt::monotonic_ns();
     if (cfg.status_period_s > 0 && now >= next_status) {
-      std::printf("t=%6.1f s  %-13s age %6.1f ms  tri %5d  Σd (%.4f, %.4f, %.4f)  tool (%.4f, "
-                  "%.4f, %.4f)  F %.2f N  wake p99 %.1f us  compute p99 %.1f us\n",
-                  rt::ns_to_s(now - start), std::string(control::to_string(last.mode)).c_str(),
-                  us(last.snapshot_age_ns) * 1e-3, last.triangle, last.desired_position_m.x(),
-                  last.desired_position_m.y(), last.desired_position_m.z(),
-                  last.tool_position_m.x(), last.tool_position_m.y(), last.tool_position_m.z(),
-                  last.contact_force_n, us(wake.quantile_ns(0.99)),
-                  us(compute.quantile_ns(0.99)));
+      std::printf(
+          "t=%6.1f s  %-13s age %6.1f ms  tri %5d  Σd (%.4f, %.4f, %.4f)  tool (%.4f, "
+          "%.4f, %.4f)  F %.2f N  wake p99 %.1f us  compute p99 %.1f us\n",
+          rt::ns_to_s(now - start), std::string(control::to_string(last.mode)).c_str(),
+          us(last.snapshot_age_ns) * 1e-3, last.triangle, last.desired_position_m.x(),
+          last.desired_position_m.y(), last.desired_position_m.z(), last.tool_position_m.x(),
+          last.tool_position_m.y(), last.tool_position_m.z(), last.contact_force_n,
+          us(wake.quantile_ns(0.99)), us(compute.quantile_ns(0.99)));
       std::fflush(stdout);
       next_status += rt::s_to_ns(cfg.status_period_s);
     }
@@ -381,16 +395,17 @@ int run(const Options& opt) {
               static_cast<unsigned long long>(pc.snapshots_rejected + pc.snapshots_wrong_session),
               static_cast<unsigned long long>(k.snapshots_used),
               std::string(control::to_string(controller->fault_cause())).c_str());
-  std::printf("  limits: workspace %llu, step %llu, contact force %llu, torque %llu, torque rate "
-              "%llu; planner outside %llu, failures %llu; bus send failures %llu\n",
-              static_cast<unsigned long long>(k.workspace_clamps),
-              static_cast<unsigned long long>(k.step_limits),
-              static_cast<unsigned long long>(k.contact_force_limits),
-              static_cast<unsigned long long>(k.torque_limits),
-              static_cast<unsigned long long>(k.torque_rate_limits),
-              static_cast<unsigned long long>(k.planner_outside),
-              static_cast<unsigned long long>(k.planner_failures),
-              static_cast<unsigned long long>(k.bus_send_failures));
+  std::printf(
+      "  limits: workspace %llu, step %llu, contact force %llu, torque %llu, torque rate "
+      "%llu; planner outside %llu, failures %llu; bus send failures %llu\n",
+      static_cast<unsigned long long>(k.workspace_clamps),
+      static_cast<unsigned long long>(k.step_limits),
+      static_cast<unsigned long long>(k.contact_force_limits),
+      static_cast<unsigned long long>(k.torque_limits),
+      static_cast<unsigned long long>(k.torque_rate_limits),
+      static_cast<unsigned long long>(k.planner_outside),
+      static_cast<unsigned long long>(k.planner_failures),
+      static_cast<unsigned long long>(k.bus_send_failures));
   if (loopback) {
     std::printf("  loopback actuators: %llu commands, %llu damping frames, enter %llu, exit %llu\n",
                 static_cast<unsigned long long>(loopback->commands()),

@@ -55,9 +55,11 @@ std::string read_topology_file(const std::string& path, geo::PatchTopology& t) {
   if (!next(in) || !(in >> word >> nv >> nt >> seed) || word != "counts")
     return err("expected 'counts <vertices> <triangles> <seed>'");
   if (nv == 0 || nv > geo::kMaxVertices)
-    return err("vertex count " + std::to_string(nv) + " outside 1.." + std::to_string(geo::kMaxVertices));
+    return err("vertex count " + std::to_string(nv) + " outside 1.." +
+               std::to_string(geo::kMaxVertices));
   if (nt == 0 || nt > geo::kMaxTriangles)
-    return err("triangle count " + std::to_string(nt) + " outside 1.." + std::to_string(geo::kMaxTriangles));
+    return err("triangle count " + std::to_string(nt) + " outside 1.." +
+               std::to_string(geo::kMaxTriangles));
   t.vertex_count = static_cast<std::uint32_t>(nv);
   t.triangle_count = static_cast<std::uint32_t>(nt);
   t.seed_vertex = static_cast<std::uint32_t>(seed);
@@ -119,7 +121,8 @@ std::string read_snapshot_sequence(const std::string& path, std::vector<WireSnap
   while (true) {
     unsigned char le[4];
     if (!f.read(reinterpret_cast<char*>(le), 4)) break;
-    const std::uint32_t n = le[0] | (le[1] << 8) | (le[2] << 16) | (static_cast<std::uint32_t>(le[3]) << 24);
+    const std::uint32_t n =
+        le[0] | (le[1] << 8) | (le[2] << 16) | (static_cast<std::uint32_t>(le[3]) << 24);
     const std::string where = path + ": record " + std::to_string(out.size());
     if (n < sizeof(proto::snapshot::SnapshotHeader) || n > max_bytes)
       return where + ": size " + std::to_string(n) + " bytes is not a snapshot";
@@ -158,7 +161,8 @@ std::string make_demo_topology(const SphereCapDemo& d, geo::PatchTopology& t) {
   }
   if (tris.size() > geo::kMaxTriangles) return "demo: too many triangles; raise edge_m";
   for (const auto& c : tris) {
-    for (const auto& v : c) index.emplace(v, 0);
+    for (const auto& v : c)
+      index.emplace(v, 0);
   }
   if (index.size() > geo::kMaxVertices) return "demo: too many vertices; raise edge_m";
   int next = 0;

@@ -28,8 +28,7 @@ namespace imp::app {
 [[nodiscard]] std::string write_topology_file(const std::string& path,
                                               const geo::PatchTopology& topology);
 /// Reads and validates (geo::validate_topology); empty string on success.
-[[nodiscard]] std::string read_topology_file(const std::string& path,
-                                             geo::PatchTopology& topology);
+[[nodiscard]] std::string read_topology_file(const std::string& path, geo::PatchTopology& topology);
 
 using WireSnapshot = std::vector<std::byte>;
 [[nodiscard]] std::string write_snapshot_sequence(const std::string& path,
@@ -40,11 +39,11 @@ using WireSnapshot = std::vector<std::byte>;
 
 struct SphereCapDemo {
   geo::Vec3 center_m{0.26, 0.025, 0.08};
-  double radius_m = 0.10;          ///< R at rest (the SCS is flattened at this radius)
-  double amplitude_m = 0.005;      ///< R(t) = radius + amplitude·sin(2π f t)
+  double radius_m = 0.10;      ///< R at rest (the SCS is flattened at this radius)
+  double amplitude_m = 0.005;  ///< R(t) = radius + amplitude·sin(2π f t)
   double frequency_hz = 0.25;
-  double cap_radius_m = 0.045;     ///< geodesic radius of the patch at rest
-  double edge_m = 0.004;           ///< lattice spacing in SCS
+  double cap_radius_m = 0.045;  ///< geodesic radius of the patch at rest
+  double edge_m = 0.004;        ///< lattice spacing in SCS
   std::uint64_t session_id = 1;
 };
 

@@ -30,9 +30,9 @@ void bind(config::Section& s, InputConfig& in) {
            "snapshot sequence file, played in a loop with fresh capture times (source = files)",
            true);
   s.number("snapshot_rate", in.snapshot_rate_hz, {0.1, 1000.0}, "Hz", "snapshot playback rate");
-  s.table("demo", [&](config::Section& t) { bind(t, in.demo); }, "the built-in demo balloon");
-  if (s.reading() && in.source == "files" &&
-      (in.topology_file.empty() || in.snapshot_file.empty()))
+  s.table(
+      "demo", [&](config::Section& t) { bind(t, in.demo); }, "the built-in demo balloon");
+  if (s.reading() && in.source == "files" && (in.topology_file.empty() || in.snapshot_file.empty()))
     s.fail("source", "files needs topology_file and snapshot_file");
 }
 
@@ -50,18 +50,24 @@ void bind(config::Section& s, TargetConfig& c) {
   s.number("seconds", c.seconds, {0.0, 1e7}, "s", "run time (0: until SIGINT/SIGTERM)");
   s.number("status_period", c.status_period_s, {0.0, 3600.0}, "s",
            "period of the status line (0: none)");
-  s.table("controller", [&](config::Section& t) { control::bind(t, c.controller); },
-          "the controller: rate, modes, safety limits, default gains");
-  s.table("realtime", [&](config::Section& t) { control::bind(t, c.realtime); },
-          "real-time settings of the control thread");
-  s.table("bus", [&](config::Section& t) { bus::bind(t, c.bus); },
-          "the actuators on the CAN bus (ids, scalings, limits)");
-  s.table("task", [&](config::Section& t) { control::bind(t, c.task); },
-          "the task followed until another is set");
-  s.table("input", [&](config::Section& t) { bind(t, c.input); },
-          "topology and snapshot source until the DDS link exists");
-  s.table("loopback", [&](config::Section& t) { bind(t, c.loopback); },
-          "the in-process actuators of can = \"loopback\"");
+  s.table(
+      "controller", [&](config::Section& t) { control::bind(t, c.controller); },
+      "the controller: rate, modes, safety limits, default gains");
+  s.table(
+      "realtime", [&](config::Section& t) { control::bind(t, c.realtime); },
+      "real-time settings of the control thread");
+  s.table(
+      "bus", [&](config::Section& t) { bus::bind(t, c.bus); },
+      "the actuators on the CAN bus (ids, scalings, limits)");
+  s.table(
+      "task", [&](config::Section& t) { control::bind(t, c.task); },
+      "the task followed until another is set");
+  s.table(
+      "input", [&](config::Section& t) { bind(t, c.input); },
+      "topology and snapshot source until the DDS link exists");
+  s.table(
+      "loopback", [&](config::Section& t) { bind(t, c.loopback); },
+      "the in-process actuators of can = \"loopback\"");
   if (s.reading()) {
     const std::string_view can = c.can;
     if (can != "loopback" && can.rfind("unix:", 0) != 0 && can.rfind("socketcan:", 0) != 0)

@@ -19,11 +19,11 @@ namespace imp::app {
 
 /// Where topology and snapshots come from until the DDS link feeds the controller.
 struct InputConfig {
-  std::string source = "demo";      ///< demo | files | none
-  std::string topology_file;        ///< files: text topology (patch_files.hpp)
-  std::string snapshot_file;        ///< files: snapshot sequence (looped, re-stamped)
-  double snapshot_rate_hz = 30.0;   ///< playback rate of snapshots
-  SphereCapDemo demo;               ///< demo: the breathing balloon
+  std::string source = "demo";     ///< demo | files | none
+  std::string topology_file;       ///< files: text topology (patch_files.hpp)
+  std::string snapshot_file;       ///< files: snapshot sequence (looped, re-stamped)
+  double snapshot_rate_hz = 30.0;  ///< playback rate of snapshots
+  SphereCapDemo demo;              ///< demo: the breathing balloon
 };
 
 /// The in-process actuators of --can loopback: they answer every command and hold still at the
@@ -34,10 +34,10 @@ struct LoopbackConfig {
 };
 
 struct TargetConfig {
-  std::string urdf;                 ///< empty: the repository's target/robot/imp_arm5.urdf
-  std::string can = "loopback";     ///< loopback | unix:PATH | socketcan:IFACE
-  double seconds = 0.0;             ///< run time; 0: until SIGINT/SIGTERM
-  double status_period_s = 1.0;     ///< status line period; 0: none
+  std::string urdf;              ///< empty: the repository's target/robot/imp_arm5.urdf
+  std::string can = "loopback";  ///< loopback | unix:PATH | socketcan:IFACE
+  double seconds = 0.0;          ///< run time; 0: until SIGINT/SIGTERM
+  double status_period_s = 1.0;  ///< status line period; 0: none
   control::ControllerConfig controller;
   control::RealtimeConfig realtime;
   bus::JointBusConfig bus;

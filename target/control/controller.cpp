@@ -16,35 +16,52 @@ namespace imp::control {
 
 std::string_view to_string(Mode mode) {
   switch (mode) {
-    case Mode::kWaitTopology: return "WAIT_TOPOLOGY";
-    case Mode::kTracking: return "TRACKING";
-    case Mode::kStale: return "STALE";
-    case Mode::kHold: return "HOLD";
-    case Mode::kTeach: return "TEACH";
-    case Mode::kFault: return "FAULT";
+    case Mode::kWaitTopology:
+      return "WAIT_TOPOLOGY";
+    case Mode::kTracking:
+      return "TRACKING";
+    case Mode::kStale:
+      return "STALE";
+    case Mode::kHold:
+      return "HOLD";
+    case Mode::kTeach:
+      return "TEACH";
+    case Mode::kFault:
+      return "FAULT";
   }
   return "?";
 }
 
 std::string_view to_string(FaultCause cause) {
   switch (cause) {
-    case FaultCause::kNone: return "none";
-    case FaultCause::kCanTimeout: return "can-timeout";
-    case FaultCause::kNonFiniteFeedback: return "non-finite-feedback";
-    case FaultCause::kNonFiniteOutput: return "non-finite-output";
-    case FaultCause::kRobotModel: return "robot-model";
-    case FaultCause::kBusSend: return "bus-send";
+    case FaultCause::kNone:
+      return "none";
+    case FaultCause::kCanTimeout:
+      return "can-timeout";
+    case FaultCause::kNonFiniteFeedback:
+      return "non-finite-feedback";
+    case FaultCause::kNonFiniteOutput:
+      return "non-finite-output";
+    case FaultCause::kRobotModel:
+      return "robot-model";
+    case FaultCause::kBusSend:
+      return "bus-send";
   }
   return "?";
 }
 
 std::string_view to_string(OfferStatus status) {
   switch (status) {
-    case OfferStatus::kOk: return "ok";
-    case OfferStatus::kInvalid: return "invalid";
-    case OfferStatus::kNoTopology: return "no-topology";
-    case OfferStatus::kWrongSession: return "wrong-session";
-    case OfferStatus::kIndexFailed: return "index-failed";
+    case OfferStatus::kOk:
+      return "ok";
+    case OfferStatus::kInvalid:
+      return "invalid";
+    case OfferStatus::kNoTopology:
+      return "no-topology";
+    case OfferStatus::kWrongSession:
+      return "wrong-session";
+    case OfferStatus::kIndexFailed:
+      return "index-failed";
   }
   return "?";
 }
@@ -103,18 +120,21 @@ void bind(config::Section& s, SafetyConfig& c) {
 
 void bind(config::Section& s, ControllerConfig& c) {
   s.number("rate", c.rate_hz, {1.0, 10000.0}, "Hz", "control tick rate");
-  s.table("modes", [&](config::Section& t) { bind(t, c.modes); },
-          "mode thresholds and the behaviour in each mode");
-  s.table("safety", [&](config::Section& t) { bind(t, c.safety); },
-          "limits checked on every tick");
-  s.table("gains", [&](config::Section& t) { bind(t, c.gains); },
-          "stiffness and damping of the built-in hover task (used until a task is set; every task "
-          "carries its own gains, [task.gains] in imp-target)");
+  s.table(
+      "modes", [&](config::Section& t) { bind(t, c.modes); },
+      "mode thresholds and the behaviour in each mode");
+  s.table(
+      "safety", [&](config::Section& t) { bind(t, c.safety); }, "limits checked on every tick");
+  s.table(
+      "gains", [&](config::Section& t) { bind(t, c.gains); },
+      "stiffness and damping of the built-in hover task (used until a task is set; every task "
+      "carries its own gains, [task.gains] in imp-target)");
 }
 
 std::string validate(const ControllerConfig& c) {
   std::ostringstream e;
-  if (!(c.rate_hz >= 1.0 && c.rate_hz <= 10000.0)) e << "controller.rate " << c.rate_hz << " Hz is outside [1, 10000]; ";
+  if (!(c.rate_hz >= 1.0 && c.rate_hz <= 10000.0))
+    e << "controller.rate " << c.rate_hz << " Hz is outside [1, 10000]; ";
   if (!(c.modes.stale_after_s > 0.0)) e << "controller.modes.stale_after must be > 0; ";
   if (!(c.modes.hold_after_s > c.modes.stale_after_s))
     e << "controller.modes.hold_after must exceed stale_after; ";
@@ -130,13 +150,17 @@ std::string validate(const ControllerConfig& c) {
   }
   if (!(c.safety.max_step_m > 0.0) || !(c.safety.max_step_rad > 0.0))
     e << "controller.safety.max_step/max_step_angle must be > 0; ";
-  if (!(c.safety.contact_force_limit_n >= 0.0)) e << "controller.safety.contact_force_limit must be >= 0; ";
+  if (!(c.safety.contact_force_limit_n >= 0.0))
+    e << "controller.safety.contact_force_limit must be >= 0; ";
   if (!(c.safety.torque_limit_fraction >= 0.0 && c.safety.torque_limit_fraction <= 1.0))
     e << "controller.safety.torque_limit_fraction must be in [0, 1]; ";
-  if (!(c.safety.torque_rate_limit_nm_per_s >= 0.0)) e << "controller.safety.torque_rate_limit must be >= 0; ";
+  if (!(c.safety.torque_rate_limit_nm_per_s >= 0.0))
+    e << "controller.safety.torque_rate_limit must be >= 0; ";
   if (!(c.safety.can_timeout_s > 0.0)) e << "controller.safety.can_timeout must be > 0; ";
-  if (!(c.safety.fault_damping_nm_s_per_rad >= 0.0)) e << "controller.safety.fault_damping must be >= 0; ";
-  if (c.safety.bus_send_fault_ticks < 1) e << "controller.safety.bus_send_fault_ticks must be >= 1; ";
+  if (!(c.safety.fault_damping_nm_s_per_rad >= 0.0))
+    e << "controller.safety.fault_damping must be >= 0; ";
+  if (c.safety.bus_send_fault_ticks < 1)
+    e << "controller.safety.bus_send_fault_ticks must be >= 1; ";
   if (!gains_valid(c.gains)) e << "controller.gains: a gain is negative or not finite; ";
   return e.str();
 }
@@ -150,7 +174,9 @@ std::array<double, 4> quaternion_wxyz(const geo::Mat3& R) {
   return {q.w(), q.x(), q.y(), q.z()};
 }
 
-bool pose_finite(const geo::Pose& p) { return p.position.allFinite() && p.rotation.allFinite(); }
+bool pose_finite(const geo::Pose& p) {
+  return p.position.allFinite() && p.rotation.allFinite();
+}
 
 }  // namespace
 
@@ -218,8 +244,9 @@ OfferStatus Controller::offer_topology(const geo::PatchTopology& topology, std::
   if (!v.ok()) {
     producer_.topologies_rejected.fetch_add(1, std::memory_order_relaxed);
     if (error) {
-      *error = "topology of session " + std::to_string(topology.session_id) + " rejected: " +
-               std::string(geo::to_string(v.error)) + " at element " + std::to_string(v.element);
+      *error = "topology of session " + std::to_string(topology.session_id) +
+               " rejected: " + std::string(geo::to_string(v.error)) + " at element " +
+               std::to_string(v.element);
     }
     return OfferStatus::kInvalid;
   }
@@ -227,8 +254,9 @@ OfferStatus Controller::offer_topology(const geo::PatchTopology& topology, std::
   slot.topology = topology;
   if (geo::build_patch_index(slot.topology, slot.index) != geo::IndexError::kOk) {
     producer_.topologies_rejected.fetch_add(1, std::memory_order_relaxed);
-    if (error) *error = "topology of session " + std::to_string(topology.session_id) +
-                        ": the patch index exceeds its capacities";
+    if (error)
+      *error = "topology of session " + std::to_string(topology.session_id) +
+               ": the patch index exceeds its capacities";
     return OfferStatus::kIndexFailed;
   }
   *producer_topology_ = topology;
@@ -333,7 +361,8 @@ void Controller::enter_mode(Mode mode) {
     case Mode::kHold:
       if (have_plan_) {
         hold_target_.position =
-            plan_.surface_point + std::max(plan_.offset_m, config_.modes.hold_offset_m) * plan_.normal;
+            plan_.surface_point +
+            std::max(plan_.offset_m, config_.modes.hold_offset_m) * plan_.normal;
         hold_target_.rotation = desired_.rotation;
       } else {
         hold_target_ = desired_;
@@ -475,7 +504,8 @@ void Controller::limit_desired(const geo::Pose& target_in, double step_m, double
   }
   const Eigen::AngleAxisd rel(geo::Mat3(desired_.rotation.transpose() * target.rotation));
   if (rel.angle() > step_rad) {
-    desired_.rotation = desired_.rotation * Eigen::AngleAxisd(step_rad, rel.axis()).toRotationMatrix();
+    desired_.rotation =
+        desired_.rotation * Eigen::AngleAxisd(step_rad, rel.axis()).toRotationMatrix();
     desired_.rotation = Eigen::Quaterniond(desired_.rotation).normalized().toRotationMatrix();
     limited = true;
   } else {
@@ -517,8 +547,7 @@ Mode Controller::tick(std::int64_t now_ns, std::int64_t wake_latency_ns) {
   const std::int64_t t0 = rt::monotonic_ns();
   if (!started_) start(now_ns);
   ++counters_.ticks;
-  const double elapsed_s =
-      std::clamp(rt::ns_to_s(now_ns - last_tick_ns_), 0.0, 2.0 * dt_s_);
+  const double elapsed_s = std::clamp(rt::ns_to_s(now_ns - last_tick_ns_), 0.0, 2.0 * dt_s_);
   last_tick_ns_ = now_ns;
 
   apply_request(now_ns);
@@ -658,8 +687,7 @@ Mode Controller::tick(std::int64_t now_ns, std::int64_t wake_latency_ns) {
     tau_.setZero();
     tau_prev_.setZero();
   } else {
-    const bus::SendResult r =
-        joints_.send_torques(std::span<const double>(tau_.data(), n_));
+    const bus::SendResult r = joints_.send_torques(std::span<const double>(tau_.data(), n_));
     if (!r.ok()) {
       ++counters_.bus_send_failures;
       if (++bus_fail_streak_ >= config_.safety.bus_send_fault_ticks) fault(FaultCause::kBusSend);

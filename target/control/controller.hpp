@@ -83,21 +83,21 @@ enum class ModeRequest : std::uint8_t {
 /// Why the controller is in FAULT (the first cause is kept).
 enum class FaultCause : std::uint8_t {
   kNone = 0,
-  kCanTimeout,          ///< a joint's feedback is older than can_timeout_s
-  kNonFiniteFeedback,   ///< q or q̇ from the bus is NaN/Inf
-  kNonFiniteOutput,     ///< the computed torque was NaN/Inf
-  kRobotModel,          ///< kinematics or the stiffness law failed
-  kBusSend,             ///< send_torques() failed for bus_send_fault_ticks ticks in a row
+  kCanTimeout,         ///< a joint's feedback is older than can_timeout_s
+  kNonFiniteFeedback,  ///< q or q̇ from the bus is NaN/Inf
+  kNonFiniteOutput,    ///< the computed torque was NaN/Inf
+  kRobotModel,         ///< kinematics or the stiffness law failed
+  kBusSend,            ///< send_torques() failed for bus_send_fault_ticks ticks in a row
 };
 [[nodiscard]] std::string_view to_string(FaultCause cause);
 
 /// Mode thresholds and the behaviour in each mode. Defaults in one place, the member initialisers.
 struct ModeConfig {
-  double stale_after_s = 0.15;   ///< snapshot age beyond which TRACKING becomes STALE [s]
-  double hold_after_s = 1.0;     ///< … and STALE becomes HOLD [s]
-  double hold_offset_m = 0.05;   ///< HOLD: height above the last surface point [m], > 0
-  double blend_step_m = 0.0005;  ///< resume blend: largest Σd translation per tick [m]
-  double blend_step_rad = 0.005; ///< resume blend: largest Σd rotation per tick [rad]
+  double stale_after_s = 0.15;    ///< snapshot age beyond which TRACKING becomes STALE [s]
+  double hold_after_s = 1.0;      ///< … and STALE becomes HOLD [s]
+  double hold_offset_m = 0.05;    ///< HOLD: height above the last surface point [m], > 0
+  double blend_step_m = 0.0005;   ///< resume blend: largest Σd translation per tick [m]
+  double blend_step_rad = 0.005;  ///< resume blend: largest Σd rotation per tick [rad]
   double teach_damping_nm_s_per_rad = 0.05;  ///< TEACH: joint damping on top of gravity [N·m·s/rad]
   std::int64_t teach_record_every = 4;       ///< TEACH: record every n-th tick (4: 50 Hz)
 };
@@ -106,23 +106,23 @@ struct ModeConfig {
 struct SafetyConfig {
   std::array<double, 3> workspace_min_m{0.05, -0.25, 0.0};  ///< Σd box, base frame [m]
   std::array<double, 3> workspace_max_m{0.45, 0.30, 0.40};
-  double max_step_m = 0.002;             ///< Σd translation per tick, always [m]
-  double max_step_rad = 0.02;            ///< Σd rotation per tick, always [rad]
-  double contact_force_limit_n = 15.0;   ///< |K_Pt Δp|·n (pressing) bound [N]
+  double max_step_m = 0.002;            ///< Σd translation per tick, always [m]
+  double max_step_rad = 0.02;           ///< Σd rotation per tick, always [rad]
+  double contact_force_limit_n = 15.0;  ///< |K_Pt Δp|·n (pressing) bound [N]
   /// Joint torque bound = this fraction of the URDF effort limit (and never above the
   /// actuator's torque limit, which JointBus applies) [-].
   double torque_limit_fraction = 1.0;
   double torque_rate_limit_nm_per_s = 200.0;  ///< |dτ/dt| per joint [N·m/s]
-  double can_timeout_s = 0.05;               ///< feedback age that faults [s]
-  double fault_damping_nm_s_per_rad = 0.5;   ///< kd of the FAULT damping frames [N·m·s/rad]
-  std::int64_t bus_send_fault_ticks = 20;    ///< consecutive failed sends that fault
+  double can_timeout_s = 0.05;                ///< feedback age that faults [s]
+  double fault_damping_nm_s_per_rad = 0.5;    ///< kd of the FAULT damping frames [N·m·s/rad]
+  std::int64_t bus_send_fault_ticks = 20;     ///< consecutive failed sends that fault
 };
 
 struct ControllerConfig {
   double rate_hz = 200.0;  ///< tick rate: the period dt used by rate limits and path time
   ModeConfig modes;
   SafetyConfig safety;
-  StiffnessGains gains;    ///< used until a task brings its own (set_task)
+  StiffnessGains gains;  ///< used until a task brings its own (set_task)
 };
 
 void bind(config::Section& section, ModeConfig& config);
@@ -135,21 +135,21 @@ void bind(config::Section& section, ControllerConfig& config);
 /// Counters of rejected inputs and of limits doing their job. Written by one thread each.
 struct TickCounters {
   std::uint64_t ticks = 0;
-  std::uint64_t snapshots_used = 0;           ///< new snapshots taken by the control thread
+  std::uint64_t snapshots_used = 0;  ///< new snapshots taken by the control thread
   std::uint64_t topology_swaps = 0;
   std::uint64_t task_swaps = 0;
-  std::uint64_t planner_outside = 0;          ///< path point clamped onto the patch rim
-  std::uint64_t planner_failures = 0;         ///< non-finite plan: Σd kept
-  std::uint64_t desired_non_finite = 0;       ///< Σd rejected by the NaN guard
-  std::uint64_t workspace_clamps = 0;         ///< Σd clamped into the workspace box
-  std::uint64_t step_limits = 0;              ///< Σd step bounded by max_step (not the blend)
-  std::uint64_t contact_force_limits = 0;     ///< Σd pulled back along n by the force bound
-  std::uint64_t torque_limits = 0;            ///< ticks with a joint torque clamped
-  std::uint64_t torque_rate_limits = 0;       ///< ticks with a joint torque-rate clamped
-  std::uint64_t bus_send_failures = 0;        ///< send_*() not ok
-  std::uint64_t bus_poll_problems = 0;        ///< poll() not ok
+  std::uint64_t planner_outside = 0;       ///< path point clamped onto the patch rim
+  std::uint64_t planner_failures = 0;      ///< non-finite plan: Σd kept
+  std::uint64_t desired_non_finite = 0;    ///< Σd rejected by the NaN guard
+  std::uint64_t workspace_clamps = 0;      ///< Σd clamped into the workspace box
+  std::uint64_t step_limits = 0;           ///< Σd step bounded by max_step (not the blend)
+  std::uint64_t contact_force_limits = 0;  ///< Σd pulled back along n by the force bound
+  std::uint64_t torque_limits = 0;         ///< ticks with a joint torque clamped
+  std::uint64_t torque_rate_limits = 0;    ///< ticks with a joint torque-rate clamped
+  std::uint64_t bus_send_failures = 0;     ///< send_*() not ok
+  std::uint64_t bus_poll_problems = 0;     ///< poll() not ok
   std::uint64_t teach_samples = 0;
-  std::uint64_t teach_dropped = 0;            ///< TEACH samples lost (buffer full, no patch)
+  std::uint64_t teach_dropped = 0;  ///< TEACH samples lost (buffer full, no patch)
   std::uint64_t faults = 0;
 };
 
@@ -173,13 +173,13 @@ struct Telemetry {
   double path_time_s = 0.0;
   std::uint64_t session_id = 0;
   std::uint64_t snapshot_sequence = 0;
-  std::int64_t snapshot_age_ns = -1;     ///< −1: no snapshot
+  std::int64_t snapshot_age_ns = -1;  ///< −1: no snapshot
   geo::TriangleIndex triangle = geo::kNoTriangle;
-  geo::Vec2 canonical = geo::Vec2::Zero();     ///< p(t)
-  geo::Vec3 planned_position_m = geo::Vec3::Zero();   ///< the planner's Σd
-  geo::Vec3 desired_position_m = geo::Vec3::Zero();   ///< Σd after safety (commanded)
+  geo::Vec2 canonical = geo::Vec2::Zero();           ///< p(t)
+  geo::Vec3 planned_position_m = geo::Vec3::Zero();  ///< the planner's Σd
+  geo::Vec3 desired_position_m = geo::Vec3::Zero();  ///< Σd after safety (commanded)
   std::array<double, 4> desired_quaternion_wxyz{1, 0, 0, 0};
-  geo::Vec3 tool_position_m = geo::Vec3::Zero();      ///< measured Σe (forward kinematics)
+  geo::Vec3 tool_position_m = geo::Vec3::Zero();  ///< measured Σe (forward kinematics)
   std::array<double, 4> tool_quaternion_wxyz{1, 0, 0, 0};
   geo::Vec3 normal = geo::Vec3::UnitZ();  ///< shaded surface normal at the path point
   double contact_force_n = 0.0;           ///< estimated |K_Pt Δp|·n, pressing > 0 [N]
@@ -203,19 +203,19 @@ inline constexpr std::size_t kMaxTeachSamples = proto::kMaxPathSegments;
 
 enum class OfferStatus : std::uint8_t {
   kOk = 0,
-  kInvalid,        ///< validation failed (see the message / counters)
-  kNoTopology,     ///< a snapshot before any topology
-  kWrongSession,   ///< a snapshot of another session than the latest topology
-  kIndexFailed,    ///< PatchIndex or grid could not be built (capacities)
+  kInvalid,       ///< validation failed (see the message / counters)
+  kNoTopology,    ///< a snapshot before any topology
+  kWrongSession,  ///< a snapshot of another session than the latest topology
+  kIndexFailed,   ///< PatchIndex or grid could not be built (capacities)
 };
 [[nodiscard]] std::string_view to_string(OfferStatus status);
 
 /// The static memory the controller holds, reported at start-up.
 struct Footprint {
-  std::size_t controller_bytes = 0;   ///< the object itself (workspaces, rings, teach buffer)
-  std::size_t topology_bytes = 0;     ///< 3 topology slots + the producer's copy
-  std::size_t snapshot_bytes = 0;     ///< 3 snapshot slots
-  std::size_t task_bytes = 0;         ///< 3 task slots
+  std::size_t controller_bytes = 0;  ///< the object itself (workspaces, rings, teach buffer)
+  std::size_t topology_bytes = 0;    ///< 3 topology slots + the producer's copy
+  std::size_t snapshot_bytes = 0;    ///< 3 snapshot slots
+  std::size_t task_bytes = 0;        ///< 3 task slots
   [[nodiscard]] std::size_t total() const {
     return controller_bytes + topology_bytes + snapshot_bytes + task_bytes;
   }
@@ -225,8 +225,7 @@ class Controller {
  public:
   /// Configuration time. `model` and `joints` must outlive the controller; the joint count of
   /// both must agree. @throws std::invalid_argument naming the problem.
-  Controller(const ControllerConfig& config, const robot::RobotModel& model,
-             bus::JointBus& joints);
+  Controller(const ControllerConfig& config, const robot::RobotModel& model, bus::JointBus& joints);
   ~Controller();
   Controller(const Controller&) = delete;
   Controller& operator=(const Controller&) = delete;
@@ -342,21 +341,21 @@ class Controller {
   bool producer_has_topology_ = false;
   struct AtomicProducerCounters {
     std::atomic<std::uint64_t> topologies_accepted{0}, topologies_rejected{0},
-        snapshots_accepted{0}, snapshots_rejected{0}, snapshots_wrong_session{0},
-        tasks_accepted{0}, tasks_rejected{0};
+        snapshots_accepted{0}, snapshots_rejected{0}, snapshots_wrong_session{0}, tasks_accepted{0},
+        tasks_rejected{0};
   } producer_;
 
   // control-thread state
-  const TopologySlot* topo_ = nullptr;   // current topology (read slot), null: none
-  const SnapshotSlot* snap_ = nullptr;   // current snapshot of topo_'s session, null: none
-  const Task* task_ = nullptr;           // current task, null: none (hold)
-  Task default_task_;                    // constant "stay at the seed" task when none is set
+  const TopologySlot* topo_ = nullptr;  // current topology (read slot), null: none
+  const SnapshotSlot* snap_ = nullptr;  // current snapshot of topo_'s session, null: none
+  const Task* task_ = nullptr;          // current task, null: none (hold)
+  Task default_task_;                   // constant "stay at the seed" task when none is set
   robot::RobotWorkspace ws_;
   robot::JointVector q_, qd_, tau_prev_, tau_;
   StiffnessOutput law_;
   PlannerState planner_;
   Plan plan_;
-  geo::Pose desired_;          // Σd commanded
+  geo::Pose desired_;  // Σd commanded
   geo::Pose hold_target_;
   geo::Vec3 commanded_position_ = geo::Vec3::Zero();  // Σd position after the force bound
   bool started_ = false;

@@ -33,7 +33,8 @@ namespace {
 // Touches `bytes` of stack below the caller so that the pages are mapped before the loop.
 __attribute__((noinline)) void prefault_stack(std::size_t bytes) {
   auto* p = static_cast<volatile unsigned char*>(alloca(bytes));
-  for (std::size_t i = 0; i < bytes; i += 4096) p[i] = 0;
+  for (std::size_t i = 0; i < bytes; i += 4096)
+    p[i] = 0;
   if (bytes > 0) p[bytes - 1] = 0;
 }
 
@@ -114,8 +115,8 @@ void RealtimeLoop::run(std::atomic<int>* setup) {
     const auto want = static_cast<std::size_t>(config_.prefault_stack_bytes);
     const std::size_t have = thread_stack_size();
     if (have == 0 || want + 64 * 1024 > have) {
-      const std::string why = "cannot prefault " + std::to_string(want) +
-                              " bytes of a " + std::to_string(have) + "-byte stack";
+      const std::string why = "cannot prefault " + std::to_string(want) + " bytes of a " +
+                              std::to_string(have) + "-byte stack";
       if (config_.enforce_prefault) return fail(why);
       report_.notes += why + "; ";
     } else {

@@ -23,14 +23,14 @@ class Section;
 namespace imp::control {
 
 struct RealtimeConfig {
-  bool sched_fifo = false;            ///< run the control thread SCHED_FIFO
-  std::int64_t priority = 80;         ///< SCHED_FIFO priority 1..99
-  bool enforce_sched_fifo = false;    ///< fail start-up if SCHED_FIFO cannot be set
-  bool lock_memory = false;           ///< mlockall(MCL_CURRENT | MCL_FUTURE)
-  bool enforce_lock_memory = false;   ///< fail start-up if mlockall fails
+  bool sched_fifo = false;                         ///< run the control thread SCHED_FIFO
+  std::int64_t priority = 80;                      ///< SCHED_FIFO priority 1..99
+  bool enforce_sched_fifo = false;                 ///< fail start-up if SCHED_FIFO cannot be set
+  bool lock_memory = false;                        ///< mlockall(MCL_CURRENT | MCL_FUTURE)
+  bool enforce_lock_memory = false;                ///< fail start-up if mlockall fails
   std::int64_t prefault_stack_bytes = 256 * 1024;  ///< stack touched before the loop (0: none)
-  bool enforce_prefault = false;      ///< fail if the stack cannot be prefaulted (size too big)
-  std::int64_t cpu = -1;              ///< pin the control thread to this CPU (-1: no pinning)
+  bool enforce_prefault = false;  ///< fail if the stack cannot be prefaulted (size too big)
+  std::int64_t cpu = -1;          ///< pin the control thread to this CPU (-1: no pinning)
 };
 
 void bind(config::Section& section, RealtimeConfig& config);

@@ -7,17 +7,23 @@ namespace imp::control {
 
 std::string_view to_string(PlanStatus status) {
   switch (status) {
-    case PlanStatus::kOk: return "ok";
-    case PlanStatus::kOutsidePatch: return "outside-patch";
-    case PlanStatus::kNonFinite: return "non-finite";
-    case PlanStatus::kNoPatch: return "no-patch";
+    case PlanStatus::kOk:
+      return "ok";
+    case PlanStatus::kOutsidePatch:
+      return "outside-patch";
+    case PlanStatus::kNonFinite:
+      return "non-finite";
+    case PlanStatus::kNoPatch:
+      return "no-patch";
   }
   return "?";
 }
 
 namespace {
 
-bool finite2(const geo::Vec2& v) { return std::isfinite(v.x()) && std::isfinite(v.y()); }
+bool finite2(const geo::Vec2& v) {
+  return std::isfinite(v.x()) && std::isfinite(v.y());
+}
 
 }  // namespace
 
@@ -30,8 +36,7 @@ std::string validate(const Task& task) {
   for (std::uint32_t i = 0; i < p.segment_count; ++i) {
     const paths::Segment& s = p.segments[i];
     if (!(s.duration_s > 0.0) || !std::isfinite(s.duration_s)) {
-      err << "task: segment " << i << " has a non-positive or non-finite duration "
-          << s.duration_s;
+      err << "task: segment " << i << " has a non-positive or non-finite duration " << s.duration_s;
       return err.str();
     }
     const bool finite = finite2(s.a) && finite2(s.b) && std::isfinite(s.radius_m) &&

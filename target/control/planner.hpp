@@ -29,7 +29,7 @@ struct Task {
   geo::Space space = geo::Space::kDcs;
   paths::OffsetProfile offset;  ///< added to the path's own segment offsets
   geo::TangentGroup group = geo::TangentGroup::kAxisAligned;
-  double spin_rad = 0.0;        ///< rotation of the tool about its axis, from the tangent frame
+  double spin_rad = 0.0;  ///< rotation of the tool about its axis, from the tangent frame
   StiffnessGains gains;
 };
 
@@ -53,8 +53,8 @@ enum class PlanStatus : std::uint8_t {
 
 /// One planned point.
 struct Plan {
-  geo::Pose desired;                      ///< Σd, base frame
-  geo::Vec2 canonical = geo::Vec2::Zero();  ///< p(t) in the task's space (before clamping)
+  geo::Pose desired;                            ///< Σd, base frame
+  geo::Vec2 canonical = geo::Vec2::Zero();      ///< p(t) in the task's space (before clamping)
   geo::Vec3 surface_point = geo::Vec3::Zero();  ///< the mapped point on the surface
   geo::Vec3 normal = geo::Vec3::UnitZ();        ///< shaded unit outward normal
   double offset_m = 0.0;                        ///< total normal offset used

@@ -52,10 +52,12 @@ void bind(config::Section& s, TaskConfig& t) {
                 "raster polygon or polyline vertices, flat [u0, v0, u1, v1, ...]");
   s.number("raster_spacing", t.raster_spacing_m, {1e-4, 0.1}, "m", "raster: line spacing");
   s.boolean("loop", t.loop, "polyline: close and repeat");
-  s.table("offset_profile", [&](config::Section& o) { bind(o, t.offset_profile); },
-          "offset profile added to the path's offset (e.g. a press ramp, paper Fig. 12)");
-  s.table("gains", [&](config::Section& g) { bind(g, t.gains); },
-          "stiffness-law gains used while following the task");
+  s.table(
+      "offset_profile", [&](config::Section& o) { bind(o, t.offset_profile); },
+      "offset profile added to the path's offset (e.g. a press ramp, paper Fig. 12)");
+  s.table(
+      "gains", [&](config::Section& g) { bind(g, t.gains); },
+      "stiffness-law gains used while following the task");
   if (s.reading() && t.points_m.size() % 2 != 0)
     s.fail("points", "needs an even number of values (u, v pairs)");
 }

@@ -30,20 +30,20 @@ struct TaskConfig {
   std::string space = "dcs";
   std::string group = "A";
   std::array<double, 2> center_m{0.0, 0.0};
-  double radius_m = 0.025;         ///< circle, combined
+  double radius_m = 0.025;  ///< circle, combined
   double speed_m_s = 0.02;
-  double start_angle_rad = 0.0;    ///< circle
-  bool clockwise = false;          ///< circle
+  double start_angle_rad = 0.0;  ///< circle
+  bool clockwise = false;        ///< circle
   double offset_m = 0.03;
   double spin_rad = 0.0;
   std::vector<double> meridians_rad{0.0, 1.0471975511965976, 2.0943951023931953};  ///< combined
-  double spiral_r0_m = 0.005;      ///< spiral
+  double spiral_r0_m = 0.005;                                                      ///< spiral
   double spiral_r1_m = 0.03;
   double spiral_turns = 3.0;
   /// raster polygon / polyline points as a flat list [u0, v0, u1, v1, …] [m]
   std::vector<double> points_m{-0.02, -0.02, 0.02, -0.02, 0.02, 0.02, -0.02, 0.02};
   double raster_spacing_m = 0.005;
-  bool loop = false;               ///< polyline
+  bool loop = false;  ///< polyline
   paths::OffsetProfile offset_profile;
   StiffnessGains gains;
 };

@@ -38,7 +38,8 @@ struct Payload {
   }
   [[nodiscard]] bool intact() const {
     std::uint64_t sum = sequence;
-    for (const auto w : words) sum = sum * 31 + w;
+    for (const auto w : words)
+      sum = sum * 31 + w;
     return sum == checksum;
   }
 };
@@ -87,7 +88,8 @@ TEST(SpscRingStress, MillionItemsArriveInOrderAndIntact) {
     Payload p;
     for (std::uint64_t seq = 1; seq <= kItems; ++seq) {
       p.fill(seq);
-      while (!ring.push(p)) std::this_thread::yield();  // full: retry (counted in dropped())
+      while (!ring.push(p))
+        std::this_thread::yield();  // full: retry (counted in dropped())
     }
   });
   std::uint64_t received = 0, torn = 0, out_of_order = 0, last = 0;

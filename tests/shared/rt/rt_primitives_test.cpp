@@ -26,7 +26,7 @@ TEST(TripleBuffer, ReaderSeesOnlyTheNewestPublishedValue) {
   EXPECT_FALSE(tb.update());     // nothing new: the reader keeps its value
   EXPECT_EQ(tb.read_slot(), 3);
   tb.write_slot() = 4;
-  EXPECT_FALSE(tb.update());     // unpublished writes are invisible
+  EXPECT_FALSE(tb.update());  // unpublished writes are invisible
   tb.publish();
   EXPECT_TRUE(tb.update());
   EXPECT_EQ(tb.read_slot(), 4);
@@ -52,7 +52,8 @@ TEST(SpscRing, IsFifoBoundedAndCountsDrops) {
   EXPECT_EQ(ring.capacity(), 8u);
   int out = 0;
   EXPECT_FALSE(ring.pop(out));
-  for (int i = 0; i < 8; ++i) EXPECT_TRUE(ring.push(i));
+  for (int i = 0; i < 8; ++i)
+    EXPECT_TRUE(ring.push(i));
   EXPECT_FALSE(ring.push(99));
   EXPECT_FALSE(ring.push(100));
   EXPECT_EQ(ring.dropped(), 2u);
@@ -71,7 +72,8 @@ TEST(SpscRing, IsFifoBoundedAndCountsDrops) {
 
 TEST(Histogram, QuantilesAreExactToTheBucketWidth) {
   Histogram h;
-  for (int us = 1; us <= 1000; ++us) h.record(us * kNsPerUs - 500);  // 0.5, 1.5, … 999.5 µs
+  for (int us = 1; us <= 1000; ++us)
+    h.record(us * kNsPerUs - 500);  // 0.5, 1.5, … 999.5 µs
   EXPECT_EQ(h.count(), 1000u);
   EXPECT_NEAR(static_cast<double>(h.quantile_ns(0.5)), 500e3, 1.01e3);
   EXPECT_NEAR(static_cast<double>(h.quantile_ns(0.999)), 999e3, 1.01e3);

@@ -30,7 +30,8 @@ Result run(const std::string& args) {
   FILE* p = popen(cmd.c_str(), "r");
   if (p == nullptr) return r;
   std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), p) != nullptr) r.out += buf.data();
+  while (std::fgets(buf.data(), buf.size(), p) != nullptr)
+    r.out += buf.data();
   const int st = pclose(p);
   r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   return r;
@@ -95,8 +96,9 @@ TEST(ImpTarget, BadOptionsAndFilesAreReportedWithExitCodeTwo) {
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.out.find("controller.modes.hold_after"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("task.kind"), std::string::npos) << r.out;
-  std::ofstream(dir.file("missing.toml")) << "[input]\nsource = \"files\"\ntopology_file = \"nope.txt\"\n"
-                                             "snapshot_file = \"nope.bin\"\n";
+  std::ofstream(dir.file("missing.toml"))
+      << "[input]\nsource = \"files\"\ntopology_file = \"nope.txt\"\n"
+         "snapshot_file = \"nope.bin\"\n";
   r = run("--config " + dir.file("missing.toml"));
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.out.find("nope.txt: cannot open"), std::string::npos) << r.out;

@@ -41,7 +41,8 @@ TEST(PatchFiles, TopologyRoundTripsExactly) {
   ASSERT_EQ(read_topology_file(path, *back), "");
   EXPECT_EQ(back->session_id, t->session_id);
   ASSERT_EQ(back->triangle_count, t->triangle_count);
-  for (std::uint32_t v = 0; v < t->vertex_count; ++v) EXPECT_EQ(back->uv_scs[v], t->uv_scs[v]);
+  for (std::uint32_t v = 0; v < t->vertex_count; ++v)
+    EXPECT_EQ(back->uv_scs[v], t->uv_scs[v]);
   for (std::uint32_t k = 0; k < t->triangle_count; ++k)
     EXPECT_EQ(back->triangles[k], t->triangles[k]);
 }
@@ -63,8 +64,7 @@ TEST(PatchFiles, BadTopologyFilesAreReportedWithFileAndLine) {
   EXPECT_NE(write("imp-topology 1\nsession 1\ncounts 3 1 0\nv 0 0\nv 0 1\nv 1 0\nt 0 1 2 1 0\n")
                 .find("invalid topology"),
             std::string::npos);
-  EXPECT_NE(read_topology_file(dir.file("missing.txt"), *t).find("cannot open"),
-            std::string::npos);
+  EXPECT_NE(read_topology_file(dir.file("missing.txt"), *t).find("cannot open"), std::string::npos);
 }
 
 TEST(PatchFiles, SnapshotSequencesRoundTripAndCorruptionIsReported) {
@@ -94,8 +94,7 @@ TEST(PatchFiles, SnapshotSequencesRoundTripAndCorruptionIsReported) {
   bytes[0] = 'X';
   std::ofstream(dir.file("magic.bin"), std::ios::binary)
       .write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  EXPECT_NE(read_snapshot_sequence(dir.file("magic.bin"), seq).find("magic"),
-            std::string::npos);
+  EXPECT_NE(read_snapshot_sequence(dir.file("magic.bin"), seq).find("magic"), std::string::npos);
 }
 
 }  // namespace

@@ -48,9 +48,9 @@ TEST(ControllerFixedMemory, HundredThousandTicksThroughEveryModeAllocateNothingA
         swapped = true;
       }
       const test::PatchFixture& p = swapped ? *patch2 : *h.patch;
-      EXPECT_EQ(h.controller->offer_snapshot(p.state, request_time.load(), ++seq,
-                                             p.topology.session_id),
-                OfferStatus::kOk);
+      EXPECT_EQ(
+          h.controller->offer_snapshot(p.state, request_time.load(), ++seq, p.topology.session_id),
+          OfferStatus::kOk);
       served = r;
       answers.fetch_add(1, std::memory_order_relaxed);
     }

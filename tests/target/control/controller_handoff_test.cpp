@@ -15,7 +15,9 @@
 namespace imp::control {
 namespace {
 
-double lift_m(std::uint64_t seq) { return 1e-4 * static_cast<double>(seq % 97); }
+double lift_m(std::uint64_t seq) {
+  return 1e-4 * static_cast<double>(seq % 97);
+}
 
 TEST(ControllerHandoff, SnapshotsFromAnotherThreadAreNeverTorn) {
   ControllerConfig config;

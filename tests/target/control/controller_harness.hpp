@@ -73,8 +73,8 @@ struct ControllerHarness {
     patch->topology.session_id = 1;
     controller = std::make_unique<control::Controller>(config, m, *joints);
     // The tool 3 cm above the pole, pointing down.
-    set_joints(joints_for(kBalloonCenter + geo::Vec3(0, 0, sphere_radius_m + 0.03),
-                          geo::Vec3(0, 0, -1)));
+    set_joints(
+        joints_for(kBalloonCenter + geo::Vec3(0, 0, sphere_radius_m + 0.03), geo::Vec3(0, 0, -1)));
   }
 
   void set_joints(const robot::JointVector& q) {

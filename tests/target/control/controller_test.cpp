@@ -45,7 +45,8 @@ void start_tracking(ControllerHarness& h, double seconds = 2.0) {
 
 TEST(Controller, WaitsForTopologyAndSnapshotThenTracks) {
   ControllerHarness h(quiet_config());
-  for (int i = 0; i < 10; ++i) EXPECT_EQ(h.tick(), Mode::kWaitTopology);
+  for (int i = 0; i < 10; ++i)
+    EXPECT_EQ(h.tick(), Mode::kWaitTopology);
   EXPECT_EQ(h.actuators->motor(0).enter_motor_mode, 1u);
   h.offer_topology();
   EXPECT_EQ(h.tick(), Mode::kWaitTopology);  // a topology alone is not enough
@@ -81,8 +82,9 @@ OutageRecord run_outage(double outage_s) {
   const std::int64_t end = outage_end + 3 * rt::kNsPerSecond;
   std::int64_t next_snapshot = outage_end;
   geo::Vec3 prev_p = h.last().desired_position_m;
-  Eigen::Quaterniond prev_q(h.last().desired_quaternion_wxyz[0], h.last().desired_quaternion_wxyz[1],
-                            h.last().desired_quaternion_wxyz[2], h.last().desired_quaternion_wxyz[3]);
+  Eigen::Quaterniond prev_q(
+      h.last().desired_quaternion_wxyz[0], h.last().desired_quaternion_wxyz[1],
+      h.last().desired_quaternion_wxyz[2], h.last().desired_quaternion_wxyz[3]);
   double prev_path_t = h.last().path_time_s;
   bool resumed = false;
   while (h.now_ns < end) {
@@ -272,10 +274,12 @@ TEST(ControllerFault, CanTimeoutFaultsWithDampingFramesAndClearsOnRequest) {
   h.actuators->motor(2).silent = true;
   const SafetyConfig s;
   const std::int64_t silent_since = h.now_ns;
-  while (h.tick() != Mode::kFault) ASSERT_LT(h.now_ns - silent_since, rt::kNsPerSecond);
+  while (h.tick() != Mode::kFault)
+    ASSERT_LT(h.now_ns - silent_since, rt::kNsPerSecond);
   // The joint fell silent after its last reply (one period before silent_since); FAULT comes at
   // the first tick where that reply is older than can_timeout.
-  EXPECT_LE(h.now_ns - silent_since, rt::s_to_ns(s.can_timeout_s) + 2 * ControllerHarness::kPeriodNs);
+  EXPECT_LE(h.now_ns - silent_since,
+            rt::s_to_ns(s.can_timeout_s) + 2 * ControllerHarness::kPeriodNs);
   EXPECT_EQ(h.controller->fault_cause(), FaultCause::kCanTimeout);
   h.run(0.1, kSnapshotPeriodNs);
   EXPECT_EQ(h.controller->mode(), Mode::kFault);
@@ -301,9 +305,11 @@ TEST(ControllerFault, CanTimeoutFaultsWithDampingFramesAndClearsOnRequest) {
 
 TEST(ControllerFault, ActuatorsThatNeverAnswerFaultAfterTheGrace) {
   ControllerHarness h(quiet_config());
-  for (std::size_t j = 0; j < h.joints->joint_count(); ++j) h.actuators->motor(j).silent = true;
+  for (std::size_t j = 0; j < h.joints->joint_count(); ++j)
+    h.actuators->motor(j).silent = true;
   int ticks = 0;
-  while (h.tick() != Mode::kFault && ticks < 1000) ++ticks;
+  while (h.tick() != Mode::kFault && ticks < 1000)
+    ++ticks;
   const SafetyConfig s;
   EXPECT_EQ(ticks, static_cast<int>(std::llround(s.can_timeout_s / 0.005)) + 1);
   EXPECT_EQ(h.controller->fault_cause(), FaultCause::kCanTimeout);
@@ -317,7 +323,8 @@ TEST(ControllerFault, FailedSendsFaultAfterTheConfiguredCount) {
   start_tracking(h, 1.0);
   h.pair.b->close();  // the actuators' end goes away: every send fails
   int ticks = 0;
-  while (h.tick() != Mode::kFault && ticks < 1000) ++ticks;
+  while (h.tick() != Mode::kFault && ticks < 1000)
+    ++ticks;
   EXPECT_EQ(ticks, 19);  // the 20th failed tick faults
   EXPECT_EQ(h.controller->fault_cause(), FaultCause::kBusSend);
   EXPECT_GE(h.controller->counters().bus_send_failures, 20u);
@@ -343,7 +350,8 @@ TEST(ControllerTopology, SwapWhileTickingReinitialisesWithoutStoppingTheLoop) {
   EXPECT_EQ(h.tick(), Mode::kWaitTopology);
   EXPECT_EQ(h.offer_snapshot(), OfferStatus::kWrongSession);  // session 1 is over
   const std::uint64_t commands = h.actuators->motor(0).commands;
-  for (int i = 0; i < 20; ++i) EXPECT_EQ(h.tick(), Mode::kWaitTopology);
+  for (int i = 0; i < 20; ++i)
+    EXPECT_EQ(h.tick(), Mode::kWaitTopology);
   EXPECT_EQ(h.actuators->motor(0).commands, commands + 20);  // commands never stopped
   h.patch = std::move(next);
   geo::Vec3 prev = h.last().desired_position_m;
@@ -427,9 +435,11 @@ TEST(ControllerTelemetry, EveryTickLeavesThroughTheRingInOrder) {
 TEST(ControllerConfigFile, BadValuesAreReportedByKey) {
   ControllerConfig c;
   const auto bind_all = [&](config::Section& s) {
-    s.table("controller", [&](config::Section& t) { bind(t, c); }, "");
+    s.table(
+        "controller", [&](config::Section& t) { bind(t, c); }, "");
   };
-  EXPECT_NO_THROW(config::load_string("[controller.modes]\nstale_after = 0.2\n", "a.toml", bind_all));
+  EXPECT_NO_THROW(
+      config::load_string("[controller.modes]\nstale_after = 0.2\n", "a.toml", bind_all));
   EXPECT_DOUBLE_EQ(c.modes.stale_after_s, 0.2);
   try {
     config::load_string("[controller.modes]\nstale_after = 2.0\nhold_after = 1.0\n", "b.toml",

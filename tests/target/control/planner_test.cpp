@@ -48,16 +48,17 @@ TEST_F(PlannerTest, CirclePosesLieAtTheOffsetAboveTheExactSphere) {
     // Tool z = −n: along the inward radial direction.
     const geo::Vec3 z = out.desired.rotation.col(2);
     worst_axis = std::max(worst_axis, std::acos(std::clamp(-z.dot(d.normalized()), -1.0, 1.0)));
-    EXPECT_NEAR((out.desired.rotation.transpose() * out.desired.rotation -
-                 geo::Mat3::Identity()).norm(), 0.0, 1e-12);
+    EXPECT_NEAR(
+        (out.desired.rotation.transpose() * out.desired.rotation - geo::Mat3::Identity()).norm(),
+        0.0, 1e-12);
     EXPECT_NEAR(out.desired.rotation.determinant(), 1.0, 1e-12);
     EXPECT_NEAR((out.surface_point - exp_map(out.canonical)).norm(), 0.0, 5e-5);
     if (ticks > 0 && out.lookup == geo::LookupPath::kWalk) ++walks;
   }
-  EXPECT_LT(worst_r, 1e-4);       // chordal error of 4 mm triangles on R = 10 cm: ≈ 2e-5 m
-  EXPECT_LT(worst_theta, 1e-3);   // rad
-  EXPECT_LT(worst_axis, 5e-3);    // rad: shaded normals are exact at the vertices
-  EXPECT_GE(walks, ticks - 2);    // the walk from last tick's triangle answers
+  EXPECT_LT(worst_r, 1e-4);      // chordal error of 4 mm triangles on R = 10 cm: ≈ 2e-5 m
+  EXPECT_LT(worst_theta, 1e-3);  // rad
+  EXPECT_LT(worst_axis, 5e-3);   // rad: shaded normals are exact at the vertices
+  EXPECT_GE(walks, ticks - 2);   // the walk from last tick's triangle answers
 }
 
 TEST_F(PlannerTest, GroupAFollowsTheCanonicalXAxisAndGroupBThePrincipalTangent) {

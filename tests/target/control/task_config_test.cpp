@@ -11,7 +11,8 @@ namespace {
 TaskConfig load(const std::string& text) {
   TaskConfig c;
   config::load_string(text, "task.toml", [&](config::Section& s) {
-    s.table("task", [&](config::Section& t) { bind(t, c); }, "");
+    s.table(
+        "task", [&](config::Section& t) { bind(t, c); }, "");
   });
   return c;
 }
@@ -56,7 +57,8 @@ TEST(TaskConfig, BadValuesAreNamedByKey) {
   EXPECT_NE(message("[task.offset_profile]\nmin = 0.1\nmax = 0.0\n").find("offset_profile.min"),
             std::string::npos);
   // A raster over a non-convex polygon fails when the task is built, with the reason.
-  TaskConfig c = load("[task]\nkind = \"raster\"\npoints = [0,0, 0.02,0, 0.01,0.005, 0.02,0.02, 0,0.02]\n");
+  TaskConfig c =
+      load("[task]\nkind = \"raster\"\npoints = [0,0, 0.02,0, 0.01,0.005, 0.02,0.02, 0,0.02]\n");
   Task t;
   EXPECT_NE(build_task(c, t).find("raster"), std::string::npos);
 }

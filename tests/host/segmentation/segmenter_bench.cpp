@@ -46,6 +46,7 @@ std::size_t ping_pong(std::size_t s) {
 struct Summary {
   std::vector<double> ms;
   std::vector<double> iou;
+  std::vector<std::size_t> step;  ///< playback step of each sample
 };
 Summary g_ours;
 Summary g_grabcut;
@@ -71,6 +72,7 @@ void BM_CoarseToFineSegmenter(benchmark::State& state) {
     benchmark::DoNotOptimize(r);
     g_ours.ms.push_back(t1 - t0);
     g_ours.iou.push_back(intersection_over_union(out, f[k].object));
+    g_ours.step.push_back(step - 1);
   }
 }
 BENCHMARK(BM_CoarseToFineSegmenter)->Unit(benchmark::kMillisecond)->MinTime(2.0);
@@ -110,9 +112,10 @@ void BM_FullResolutionGrabCut(benchmark::State& state) {
     }
     g_grabcut.ms.push_back(t1 - t0);
     g_grabcut.iou.push_back(intersection_over_union(out, f[k].object));
+    g_grabcut.step.push_back(step - 1);
   }
 }
-BENCHMARK(BM_FullResolutionGrabCut)->Unit(benchmark::kMillisecond)->Iterations(12);
+BENCHMARK(BM_FullResolutionGrabCut)->Unit(benchmark::kMillisecond)->Iterations(kFrames);
 
 double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -149,6 +152,18 @@ int main(int argc, char** argv) {
     std::printf("full-resolution cv::grabCut (%d iterations): median %.1f ms/frame CPU "
                 "(%zu frames), IoU min %.4f mean %.4f\n",
                 kGrabCutIterations, theirs, g_grabcut.ms.size(), minimum(g_grabcut.iou),
+                mean(g_grabcut.iou));
+  }
+  if (!g_ours.ms.empty() && !g_grabcut.ms.empty()) {
+    // The Segmenter's IoU over the same playback steps as cv::grabCut's (its first pass).
+    std::vector<double> same;
+    for (std::size_t i = 0; i < g_ours.iou.size(); ++i) {
+      if (g_ours.step[i] <= g_grabcut.step.back()) same.push_back(g_ours.iou[i]);
+    }
+    same.resize(std::min(same.size(), g_grabcut.iou.size()));
+    std::printf("on the same %zu frames: Segmenter IoU min %.4f mean %.4f, cv::grabCut IoU min "
+                "%.4f mean %.4f\n",
+                same.size(), minimum(same), mean(same), minimum(g_grabcut.iou),
                 mean(g_grabcut.iou));
   }
   if (ours > 0.0 && theirs > 0.0) {

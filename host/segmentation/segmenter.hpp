@@ -2,19 +2,25 @@
 // al., SIGGRAPH 2004 — the paper's ref. [79], Sec. V-A) made fast enough for 640×480 at camera
 // rate on one CPU core by working coarse-to-fine and seeding each frame from the last:
 //
-//   1. Coarse: cv::grabCut on the image downsampled by `downsample` (¼ by default), its trimap
-//      built from the previous frame's mask — eroded: sure foreground; far outside: sure
-//      background; the band in between: probable — and from depth: pixels much nearer than the
-//      object (the robot in front of it) or much farther (what is behind it) are background. The
-//      colour models (two 5-component GMMs) are carried from frame to frame, so no k-means
-//      restart is needed.
+//   1. Coarse: cv::grabCut on the image downsampled by `downsample` (¼ by default), in chroma
+//      (CIE Lab a, b: shading does not split the object) unless configured otherwise. Its trimap
+//      comes from the previous frame's mask: eroded = sure foreground, the mask = probable
+//      foreground, a band around it = probable background, beyond = background. Depth-gated
+//      pixels up to `reacquire_margin_px` away stay probable, so parts the arm had cut off come
+//      back. Depth also acts: pixels much nearer than the object (the robot in front of it) or
+//      much farther (what is behind it) are background. The cut uses the colour models (two
+//      5-component GMMs) learnt from the previous frame's result, frozen
+//      (GC_EVAL_FREEZE_MODEL). The models are then re-learnt from this frame's result.
 //   2. Fine: the upsampled coarse contour is refined at full resolution inside a narrow band
-//      (±`refine_band_px`): per-pixel log-likelihood ratio of the coarse colour models plus the
-//      depth gate, smoothed by a small Gaussian, thresholded at 0.
+//      (±`refine_band_px`), together with the pixels the coarse cut left as probable background.
+//      Each pixel's score is the log-likelihood ratio of the colour models plus the depth gate,
+//      smoothed by a small Gaussian and thresholded at 0.
 //   3. The largest connected component is kept (and any other at least
 //      `keep_component_fraction` of it: the arm can cut the visible object in two).
-//   First frame (and after a loss): initialised from a configured prior — an image region or a
-//   box in the robot base frame, plus a depth range — with no human in the loop.
+//   First frame (and after a loss): initialised from a configured prior, with no human in the
+//   loop. A box in the robot base frame gives the first mask directly (what lies in it at a valid
+//   depth). An image region is split by GrabCut from scratch. Either is plus a depth range.
+//   docs/segmentation.md has the details and the measured IoU and speed.
 //
 // The robot is not the object: it is background whether it occludes the object or not.
 // Host code: configuration errors and malformed frames throw; OpenCV stays in segmenter.cpp.

@@ -199,6 +199,8 @@ Controller::Controller(const ControllerConfig& config, const robot::RobotModel& 
   law_.tau_nm = q_;
   law_.tau_gravity_nm = q_;
   producer_topology_ = std::make_unique<geo::PatchTopology>();
+  telemetry_ = std::make_unique<rt::SpscRing<Telemetry, kTelemetryCapacity>>();
+  teach_ = std::make_unique<std::array<TeachSample, kMaxTeachSamples>>();
 
   // No task yet: hover over the seed (canonical origin) at the hold offset.
   default_task_.path.segment_count = 1;
@@ -218,7 +220,7 @@ Controller::~Controller() = default;
 
 Footprint Controller::footprint() const {
   Footprint f;
-  f.controller_bytes = sizeof(Controller);
+  f.controller_bytes = sizeof(Controller) + sizeof(*telemetry_) + sizeof(*teach_);
   f.topology_bytes = 3 * sizeof(TopologySlot) + sizeof(geo::PatchTopology);
   f.snapshot_bytes = 3 * sizeof(SnapshotSlot);
   f.task_bytes = 3 * sizeof(TaskSlot);
@@ -538,7 +540,7 @@ void Controller::record_teach(std::int64_t now_ns) {
     teach_started_ = true;
     teach_start_ns_ = now_ns;
   }
-  teach_[count] = TeachSample{rt::ns_to_s(now_ns - teach_start_ns_), r.uv_scs, r.offset_m};
+  (*teach_)[count] = TeachSample{rt::ns_to_s(now_ns - teach_start_ns_), r.uv_scs, r.offset_m};
   teach_count_.store(count + 1, std::memory_order_release);
   ++counters_.teach_samples;
 }
@@ -731,7 +733,7 @@ void Controller::publish(std::int64_t now_ns, std::int64_t wake_ns, std::int64_t
   t.wake_latency_ns = wake_ns;
   t.compute_ns = compute_ns;
   t.counters = counters_;
-  (void)telemetry_.push(t);
+  (void)telemetry_->push(t);
 }
 
 // ---- non-real-time -------------------------------------------------------------------------
@@ -745,7 +747,7 @@ std::string Controller::teach_to_task(const Task& base, Task& out) const {
   times.reserve(n);
   offsets.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const TeachSample& s = teach_[i];
+    const TeachSample& s = (*teach_)[i];
     if (!times.empty() && !(s.t_s > times.back())) continue;
     points.push_back(s.uv_scs);
     times.push_back(s.t_s);

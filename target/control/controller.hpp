@@ -270,8 +270,8 @@ class Controller {
   [[nodiscard]] ProducerCounters producer_counters() const;
 
   // ---- telemetry consumer thread ----
-  bool pop_telemetry(Telemetry& out) { return telemetry_.pop(out); }
-  [[nodiscard]] std::size_t telemetry_dropped() const { return telemetry_.dropped(); }
+  bool pop_telemetry(Telemetry& out) { return telemetry_->pop(out); }
+  [[nodiscard]] std::size_t telemetry_dropped() const { return telemetry_->dropped(); }
 
   // ---- non-real-time, with the control thread not in TEACH ----
 
@@ -332,7 +332,8 @@ class Controller {
   rt::TripleBuffer<TopologySlot> topology_buffer_;
   rt::TripleBuffer<SnapshotSlot> snapshot_buffer_;
   rt::TripleBuffer<TaskSlot> task_buffer_;
-  rt::SpscRing<Telemetry, kTelemetryCapacity> telemetry_;
+  // Large buffers live on the heap (allocated once) so that a Controller may sit on a stack.
+  std::unique_ptr<rt::SpscRing<Telemetry, kTelemetryCapacity>> telemetry_;
   std::atomic<std::uint8_t> request_{0};
   std::atomic<std::uint8_t> mode_atomic_{0};
 
@@ -381,7 +382,7 @@ class Controller {
   rt::Histogram compute_hist_;
   rt::Histogram wake_hist_;
   Telemetry last_;
-  std::array<TeachSample, kMaxTeachSamples> teach_{};
+  std::unique_ptr<std::array<TeachSample, kMaxTeachSamples>> teach_;
   std::atomic<std::size_t> teach_count_{0};
 };
 

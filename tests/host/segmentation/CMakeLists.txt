@@ -9,5 +9,6 @@ imp_test(segmenter_test SOURCES segmenter_test.cpp
 imp_benchmark(segmenter_bench SOURCES segmenter_bench.cpp
               DEPS imp_segmentation imp_test_synthetic_scene opencv_core opencv_imgproc)
 # Frames from the simulator (MuJoCo world + CPU renderer); the arm sweeps over the balloon.
+# Labelled integration: it steps MuJoCo and renders ~200 frames (about 25 s on a loaded machine).
 imp_test(segmenter_sim_test SOURCES segmenter_sim_test.cpp
-         DEPS imp_segmentation imp_sim TIMEOUT 120)
+         DEPS imp_segmentation imp_sim LABELS integration TIMEOUT 300)

@@ -103,8 +103,8 @@ std::size_t overlap(const Mask& a, const Mask& b) {
   return n;
 }
 
-TEST(SegmenterOnSimulatorFrames, IouAbove097OnEveryFrameWithTheArmOccluding) {
-  const std::vector<SimFrame> frames = simulate(45, 0.35);
+void check_sequence(int n, double swing_rad) {
+  const std::vector<SimFrame> frames = simulate(n, swing_rad);
   Segmenter seg(sim_config());
   Mask out;
   double worst = 1.0;
@@ -135,7 +135,15 @@ TEST(SegmenterOnSimulatorFrames, IouAbove097OnEveryFrameWithTheArmOccluding) {
               "%.4f (frame %llu; %.4f over the frames >= 30 %%)\n",
               frames.size(), 100.0 * max_occluded, occluded_frames, worst,
               static_cast<unsigned long long>(worst_frame), worst_occluded);
-  EXPECT_GE(occluded_frames, 5) << "the sweep must hide at least 30 % on several frames";
+  EXPECT_GE(occluded_frames, n / 2) << "the sweep must hide at least 30 % on most frames";
+}
+
+TEST(SegmenterOnSimulatorFrames, IouAbove097OnEveryFrameWithTheArmOccluding) {
+  check_sequence(45, 0.35);  // 1.5 s, the arm hides 30–38 %
+}
+
+TEST(SegmenterOnSimulatorFrames, IouAbove097OverFiveSecondsOfAWiderSweep) {
+  check_sequence(150, 0.5);  // 5 s: 2.5 breathing cycles, the arm hides up to 44 %
 }
 
 }  // namespace

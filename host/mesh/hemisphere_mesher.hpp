@@ -1,6 +1,6 @@
 // Built-in mesher for a solid hemisphere (the tracked balloon of DESIGN.md section 7).
 //
-// Approach (docs/meshes.md has figures and measured quality): the upper half of the ball is cut
+// Approach (docs/meshes.md has the measured quality): the upper half of the ball is cut
 // into its four octants; each octant is the corner simplex {x, y, z ≥ 0, |x|+|y|+|z| ≤ 1}
 // subdivided into n³ tetrahedra by the Freudenthal (Kuhn) triangulation of its integer lattice
 // (n = number of layers along the radius), which conforms across the octant faces. Every node is

@@ -4,3 +4,4 @@ imp_test(surface_extraction_test SOURCES surface_extraction_test.cpp DEPS imp_te
 imp_test(mesh_files_test SOURCES mesh_files_test.cpp DEPS imp_tetmesh)
 target_compile_definitions(mesh_files_test PRIVATE
   IMP_MESH_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+imp_test(object_mesh_test SOURCES object_mesh_test.cpp DEPS imp_tetmesh)

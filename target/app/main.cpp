@@ -141,6 +141,11 @@ class SnapshotPlayer {
       if (const std::string e = app::make_demo_topology(in_.demo, *topology_); !e.empty())
         throw std::runtime_error(e);
       state_ = std::make_unique<geo::PatchState>();
+    } else if (in_.source == "host_file") {
+      if (std::string e = app::read_host_snapshot_file(in_.host_file, *topology_, sequence_);
+          !e.empty())
+        throw std::runtime_error(e);
+      wire_ = std::make_unique<snapshot::Snapshot>();
     } else {
       if (std::string e = app::read_topology_file(in_.topology_file, *topology_); !e.empty())
         throw std::runtime_error(e);

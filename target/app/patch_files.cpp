@@ -137,6 +137,79 @@ std::string read_snapshot_sequence(const std::string& path, std::vector<WireSnap
   return {};
 }
 
+std::string read_host_snapshot_file(const std::string& path, geo::PatchTopology& t,
+                                    std::vector<WireSnapshot>& out) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return path + ": cannot open";
+  char magic[8] = {};
+  std::uint32_t version = 0;
+  if (!f.read(magic, 8) || std::memcmp(magic, "IMPSNAPF", 8) != 0 ||
+      !f.read(reinterpret_cast<char*>(&version), 4))
+    return path + ": not an imp host file (magic IMPSNAPF missing)";
+  if (version != 1) return path + ": host file version " + std::to_string(version) + ", expected 1";
+  out.clear();
+  bool have_topology = false;
+  auto scratch = std::make_unique<snapshot::Snapshot>();
+  const std::size_t max_bytes = proto::snapshot::wire_size(geo::kMaxVertices);
+  for (std::size_t record = 0;; ++record) {
+    std::uint32_t head[2] = {};
+    if (!f.read(reinterpret_cast<char*>(head), 8)) break;
+    const std::string where = path + ": record " + std::to_string(record);
+    const std::uint32_t kind = head[0], size = head[1];
+    if (size > 16u * 1024u * 1024u) return where + ": implausible size " + std::to_string(size);
+    std::vector<std::byte> payload(size);
+    if (!f.read(reinterpret_cast<char*>(payload.data()), size)) return where + ": truncated";
+    if (kind == 1) {
+      if (have_topology) return where + ": a second topology (one session per file)";
+      if (size < 20) return where + ": topology record too short";
+      t = geo::PatchTopology{};
+      std::uint32_t counts[3];
+      std::memcpy(&t.session_id, payload.data(), 8);
+      std::memcpy(counts, payload.data() + 8, 12);
+      if (counts[0] == 0 || counts[0] > geo::kMaxVertices || counts[1] == 0 ||
+          counts[1] > geo::kMaxTriangles)
+        return where + ": vertex/triangle count out of range";
+      const std::size_t need = 20 + std::size_t{counts[1]} * 6 + std::size_t{counts[0]} * 16 +
+                               std::size_t{counts[1]} * 16;
+      if (size != need)
+        return where + ": topology size " + std::to_string(size) + " != " + std::to_string(need);
+      t.vertex_count = counts[0];
+      t.triangle_count = counts[1];
+      t.seed_vertex = counts[2];
+      const std::byte* p = payload.data() + 20;
+      for (std::uint32_t k = 0; k < t.triangle_count; ++k, p += 6)
+        std::memcpy(t.triangles[k].data(), p, 6);
+      for (std::uint32_t v = 0; v < t.vertex_count; ++v, p += 16) {
+        double uv[2];
+        std::memcpy(uv, p, 16);
+        t.uv_scs[v] = {uv[0], uv[1]};
+      }
+      for (std::uint32_t k = 0; k < t.triangle_count; ++k, p += 16) {
+        double tg[2];
+        std::memcpy(tg, p, 16);
+        t.principal_tangent_scs[k] = {tg[0], tg[1]};
+      }
+      const geo::Validation v = geo::validate_topology(t);
+      if (!v.ok())
+        return where + ": invalid topology: " + std::string(geo::to_string(v.error)) +
+               " at element " + std::to_string(v.element);
+      have_topology = true;
+    } else if (kind == 2) {
+      if (size < sizeof(proto::snapshot::SnapshotHeader) || size > max_bytes)
+        return where + ": size " + std::to_string(size) + " bytes is not a snapshot";
+      const snapshot::CodecStatus st = snapshot::from_bytes(payload, *scratch);
+      if (st != snapshot::CodecStatus::kOk)
+        return where + ": " + std::string(snapshot::to_string(st));
+      out.push_back(std::move(payload));
+    } else {
+      return where + ": unknown record kind " + std::to_string(kind);
+    }
+  }
+  if (!have_topology) return path + ": no topology record";
+  if (out.empty()) return path + ": no snapshots";
+  return {};
+}
+
 std::string make_demo_topology(const SphereCapDemo& d, geo::PatchTopology& t) {
   t = geo::PatchTopology{};
   t.session_id = d.session_id;

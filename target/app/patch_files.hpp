@@ -7,6 +7,9 @@
 //     v <u> <v>                         × vertices   (SCS coordinates [m])
 //     t <i> <j> <k> <tu> <tv>           × triangles  (vertex indices, Group B tangent in SCS)
 //
+//   host file (binary, "IMPSNAPF"): what `imp host --out` writes — topology + snapshots in one
+//     file (layout in host/pipeline/snapshot_file.hpp); read here without linking host/.
+//
 //   snapshot sequence file (binary, "IMPSNAP1"): compact wire snapshots (protocol/snapshot),
 //     8-byte magic, then records of  uint32 little-endian byte count + that many wire bytes.
 //     A player re-stamps capture times with its own clock and loops the sequence.
@@ -36,6 +39,13 @@ using WireSnapshot = std::vector<std::byte>;
 /// Reads every record and checks each header (snapshot::from_bytes); empty string on success.
 [[nodiscard]] std::string read_snapshot_sequence(const std::string& path,
                                                  std::vector<WireSnapshot>& snapshots);
+
+/// Reads the file `imp host --out` writes (host/pipeline/snapshot_file.hpp, "IMPSNAPF" v1): the
+/// session's topology record and every snapshot record. The topology is validated, each
+/// snapshot header checked; empty string on success, else the problem naming the file/record.
+[[nodiscard]] std::string read_host_snapshot_file(const std::string& path,
+                                                  geo::PatchTopology& topology,
+                                                  std::vector<WireSnapshot>& snapshots);
 
 struct SphereCapDemo {
   geo::Vec3 center_m{0.26, 0.025, 0.08};

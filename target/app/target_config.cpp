@@ -21,10 +21,13 @@ void bind(config::Section& s, SphereCapDemo& d) {
 }
 
 void bind(config::Section& s, InputConfig& in) {
-  static constexpr std::array<std::string_view, 3> kSources{"demo", "files", "none"};
+  static constexpr std::array<std::string_view, 4> kSources{"demo", "files", "host_file", "none"};
   s.choice("source", in.source, kSources,
-           "demo: a built-in breathing sphere cap; files: topology_file + snapshot_file; none: "
-           "no patch (the controller waits in WAIT_TOPOLOGY, e.g. for TEACH tests)");
+           "demo: a built-in breathing sphere cap; files: topology_file + snapshot_file; "
+           "host_file: the file `imp host --out` writes; none: no patch (the controller waits "
+           "in WAIT_TOPOLOGY, e.g. for TEACH tests)");
+  s.string("host_file", in.host_file,
+           "topology + snapshots written by imp host (source = host_file)", true);
   s.string("topology_file", in.topology_file, "text topology file (source = files)", true);
   s.string("snapshot_file", in.snapshot_file,
            "snapshot sequence file, played in a loop with fresh capture times (source = files)",
@@ -34,6 +37,8 @@ void bind(config::Section& s, InputConfig& in) {
       "demo", [&](config::Section& t) { bind(t, in.demo); }, "the built-in demo balloon");
   if (s.reading() && in.source == "files" && (in.topology_file.empty() || in.snapshot_file.empty()))
     s.fail("source", "files needs topology_file and snapshot_file");
+  if (s.reading() && in.source == "host_file" && in.host_file.empty())
+    s.fail("source", "host_file needs host_file");
 }
 
 void bind(config::Section& s, LoopbackConfig& l) {

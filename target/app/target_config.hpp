@@ -19,9 +19,10 @@ namespace imp::app {
 
 /// Where topology and snapshots come from until the DDS link feeds the controller.
 struct InputConfig {
-  std::string source = "demo";     ///< demo | files | none
+  std::string source = "demo";     ///< demo | files | host_file | none
   std::string topology_file;       ///< files: text topology (patch_files.hpp)
   std::string snapshot_file;       ///< files: snapshot sequence (looped, re-stamped)
+  std::string host_file;           ///< host_file: `imp host --out` output (looped, re-stamped)
   double snapshot_rate_hz = 30.0;  ///< playback rate of snapshots
   SphereCapDemo demo;              ///< demo: the breathing balloon
 };

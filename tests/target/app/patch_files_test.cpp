@@ -97,5 +97,70 @@ TEST(PatchFiles, SnapshotSequencesRoundTripAndCorruptionIsReported) {
   EXPECT_NE(read_snapshot_sequence(dir.file("magic.bin"), seq).find("magic"), std::string::npos);
 }
 
+/// Writes the layout of host/pipeline/snapshot_file.hpp (IMPSNAPF v1) byte by byte.
+void write_host_file(const std::string& path, const geo::PatchTopology& t,
+                     const std::vector<WireSnapshot>& snaps, bool corrupt_tangent = false) {
+  std::ofstream f(path, std::ios::binary);
+  const auto put = [&](const void* p, std::size_t n) {
+    f.write(static_cast<const char*>(p), static_cast<std::streamsize>(n));
+  };
+  const std::uint32_t version = 1;
+  put("IMPSNAPF", 8);
+  put(&version, 4);
+  const std::uint32_t kind_t = 1;
+  const auto size_t_rec = static_cast<std::uint32_t>(20 + t.triangle_count * 6 +
+                                                     t.vertex_count * 16 + t.triangle_count * 16);
+  put(&kind_t, 4);
+  put(&size_t_rec, 4);
+  put(&t.session_id, 8);
+  put(&t.vertex_count, 4);
+  put(&t.triangle_count, 4);
+  put(&t.seed_vertex, 4);
+  for (std::uint32_t k = 0; k < t.triangle_count; ++k)
+    put(t.triangles[k].data(), 6);
+  for (std::uint32_t v = 0; v < t.vertex_count; ++v)
+    put(t.uv_scs[v].data(), 16);
+  for (std::uint32_t k = 0; k < t.triangle_count; ++k) {
+    geo::Vec2 tg = t.principal_tangent_scs[k];
+    if (corrupt_tangent && k == 3) tg *= 3.0;
+    put(tg.data(), 16);
+  }
+  for (const WireSnapshot& s : snaps) {
+    const std::uint32_t kind_s = 2;
+    const auto n = static_cast<std::uint32_t>(s.size());
+    put(&kind_s, 4);
+    put(&n, 4);
+    put(s.data(), s.size());
+  }
+}
+
+TEST(PatchFiles, ReadsTheFileImpHostWrites) {
+  test::TempDir dir;
+  SphereCapDemo d;
+  ASSERT_EQ(write_demo_files(d, dir.file("."), 30.0), "");
+  auto t = std::make_unique<geo::PatchTopology>();
+  ASSERT_EQ(read_topology_file(dir.file("topology.txt"), *t), "");
+  std::vector<WireSnapshot> seq;
+  ASSERT_EQ(read_snapshot_sequence(dir.file("snapshots.bin"), seq), "");
+  seq.resize(5);
+  write_host_file(dir.file("host.bin"), *t, seq);
+  auto back = std::make_unique<geo::PatchTopology>();
+  std::vector<WireSnapshot> snaps;
+  ASSERT_EQ(read_host_snapshot_file(dir.file("host.bin"), *back, snaps), "");
+  EXPECT_EQ(snaps.size(), 5u);
+  EXPECT_EQ(snaps[2], seq[2]);
+  ASSERT_EQ(back->triangle_count, t->triangle_count);
+  for (std::uint32_t k = 0; k < t->triangle_count; ++k)
+    EXPECT_EQ(back->triangles[k], t->triangles[k]);
+  EXPECT_EQ(back->uv_scs[7], t->uv_scs[7]);
+  // A Group B tangent that is not a unit vector is refused by topology validation.
+  write_host_file(dir.file("bad.bin"), *t, seq, true);
+  EXPECT_NE(
+      read_host_snapshot_file(dir.file("bad.bin"), *back, snaps).find("record 0: invalid topology"),
+      std::string::npos);
+  EXPECT_NE(read_host_snapshot_file(dir.file("snapshots.bin"), *back, snaps).find("IMPSNAPF"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace imp::app

@@ -2,19 +2,19 @@
 
 #include <algorithm>
 #include <array>
-#include <string_view>
-#include <utility>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <utility>
 
-#include <opencv2/core.hpp>
-#include <opencv2/imgproc.hpp>
 #include <pcl/filters/statistical_outlier_removal.h>
 #include <pcl/filters/voxel_grid.h>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 namespace imp::host {
 namespace {
@@ -23,7 +23,9 @@ void require(bool ok, const std::string& field, const std::string& what) {
   if (!ok) throw std::invalid_argument("PointCloudConfig." + field + ": " + what);
 }
 
-std::string size_text(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
+std::string size_text(int w, int h) {
+  return std::to_string(w) + "x" + std::to_string(h);
+}
 
 }  // namespace
 
@@ -57,14 +59,14 @@ void bind(config::Section& s, PointCloudConfig& c) {
 }
 
 struct PointCloudBuilder::Impl {
-  cv::Mat distance;                       // CV_32F, the mask ROI's distance transform [px]
+  cv::Mat distance;  // CV_32F, the mask ROI's distance transform [px]
   pcl::PointCloud<pcl::PointXYZ>::Ptr raw{new pcl::PointCloud<pcl::PointXYZ>};
   pcl::PointCloud<pcl::PointXYZ>::Ptr voxelled{new pcl::PointCloud<pcl::PointXYZ>};
   std::vector<float> raw_weight;
   std::vector<std::uint32_t> raw_pixel;
-  std::vector<float> voxel_weight;        // per voxel: sum of weights, then the mean
+  std::vector<float> voxel_weight;  // per voxel: sum of weights, then the mean
   std::vector<std::uint32_t> voxel_count;
-  std::vector<float> voxel_best_d2;       // squared distance of the representative to the centroid
+  std::vector<float> voxel_best_d2;  // squared distance of the representative to the centroid
   std::vector<std::uint32_t> voxel_pixel;
   pcl::Indices kept;
   // Grid outlier search: cell of each point, cell start offsets, points ordered by cell.
@@ -116,13 +118,16 @@ void PointCloudBuilder::Impl::grid_outliers(const pcl::PointCloud<pcl::PointXYZ>
   point_cell.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const auto& p = cloud[i];
-    point_cell[i] = static_cast<std::uint32_t>(cell_of(coord(p.x, 0), coord(p.y, 1), coord(p.z, 2)));
+    point_cell[i] =
+        static_cast<std::uint32_t>(cell_of(coord(p.x, 0), coord(p.y, 1), coord(p.z, 2)));
     ++start[point_cell[i] + 1];
   }
-  for (std::size_t c = 0; c < cells; ++c) start[c + 1] += start[c];
+  for (std::size_t c = 0; c < cells; ++c)
+    start[c + 1] += start[c];
   order.resize(n);
   fill.assign(start.begin(), start.end() - 1);
-  for (std::size_t i = 0; i < n; ++i) order[fill[point_cell[i]]++] = static_cast<std::uint32_t>(i);
+  for (std::size_t i = 0; i < n; ++i)
+    order[fill[point_cell[i]]++] = static_cast<std::uint32_t>(i);
 
   mean_distance.resize(n);
   const auto cell_f = static_cast<float>(cell);
@@ -164,15 +169,18 @@ void PointCloudBuilder::Impl::grid_outliers(const pcl::PointCloud<pcl::PointXYZ>
     std::sort(d2.begin(), d2.begin() + static_cast<std::ptrdiff_t>(found));
     double sum = 0.0;
     const float cap = static_cast<float>(rings) * cell_f;
-    for (std::size_t j = 0; j < found; ++j) sum += std::min(std::sqrt(d2[j]), std::max(cap, 0.0F));
+    for (std::size_t j = 0; j < found; ++j)
+      sum += std::min(std::sqrt(d2[j]), std::max(cap, 0.0F));
     sum += static_cast<double>(k - found) * cap;  // unseen neighbours: at least that far
     mean_distance[i] = static_cast<float>(sum / static_cast<double>(k));
   }
   double mean = 0.0;
-  for (const float d : mean_distance) mean += d;
+  for (const float d : mean_distance)
+    mean += d;
   mean /= static_cast<double>(n);
   double var = 0.0;
-  for (const float d : mean_distance) var += (d - mean) * (d - mean);
+  for (const float d : mean_distance)
+    var += (d - mean) * (d - mean);
   const double stddev = std::sqrt(var / static_cast<double>(n > 1 ? n - 1 : 1));
   const double threshold = mean + stddev_mul * stddev;
   kept.clear();
@@ -191,10 +199,10 @@ PointCloudBuilder::PointCloudBuilder(const PointCloudConfig& config) : config_(c
   require(c.voxel_size_m == 0.0 || c.voxel_size_m >= 1e-5, "voxel_size_m",
           "below 0.01 mm (PCL's voxel grid would overflow its index)");
   require(c.outlier_neighbours >= 0, "outlier_neighbours", "must be >= 0 (0: no removal)");
-  require(std::isfinite(c.outlier_stddev_mul) && c.outlier_stddev_mul >= 0.0,
-          "outlier_stddev_mul", "must be >= 0");
-  require(std::isfinite(c.contour_falloff_px) && c.contour_falloff_px >= 0.0,
-          "contour_falloff_px", "must be >= 0");
+  require(std::isfinite(c.outlier_stddev_mul) && c.outlier_stddev_mul >= 0.0, "outlier_stddev_mul",
+          "must be >= 0");
+  require(std::isfinite(c.contour_falloff_px) && c.contour_falloff_px >= 0.0, "contour_falloff_px",
+          "must be >= 0");
   require(c.min_weight >= 0.0 && c.min_weight <= 1.0, "min_weight", "expected [0, 1]");
   require(std::isfinite(c.outlier_cell_m) && c.outlier_cell_m >= 0.0, "outlier_cell_m",
           "must be >= 0 (0: twice voxel_size_m)");
@@ -221,8 +229,8 @@ PointCloudStats PointCloudBuilder::build(const RgbdFrame& frame, const Mask& mas
   const auto& k = camera.intrinsics;
   const int w = k.width;
   const int h = k.height;
-  const std::size_t n = static_cast<std::size_t>(std::max(w, 0)) *
-                        static_cast<std::size_t>(std::max(h, 0));
+  const std::size_t n =
+      static_cast<std::size_t>(std::max(w, 0)) * static_cast<std::size_t>(std::max(h, 0));
   if (mask.width != w || mask.height != h || mask.data.size() != n) {
     throw std::invalid_argument("build_point_cloud: frame " + std::to_string(frame.sequence) +
                                 ": the mask is " + size_text(mask.width, mask.height) +
@@ -254,11 +262,10 @@ PointCloudStats PointCloudBuilder::build(const RgbdFrame& frame, const Mask& mas
   // bounding box grown by one pixel (so the box's outer ring is background wherever the image
   // allows; where the object touches the image border, the border is not a contour).
   const bool weighted = c.contour_falloff_px > 0.0;
-  const cv::Rect roi = cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2) &
-                       cv::Rect(0, 0, w, h);
+  const cv::Rect roi =
+      cv::Rect(box.x - 1, box.y - 1, box.width + 2, box.height + 2) & cv::Rect(0, 0, w, h);
   if (weighted) {
-    cv::distanceTransform(mask_img(roi), m.distance, cv::DIST_L2, cv::DIST_MASK_PRECISE,
-                          CV_32F);
+    cv::distanceTransform(mask_img(roi), m.distance, cv::DIST_L2, cv::DIST_MASK_PRECISE, CV_32F);
   }
   const double inv_falloff = weighted ? 1.0 / c.contour_falloff_px : 0.0;
 
@@ -282,8 +289,7 @@ PointCloudStats PointCloudBuilder::build(const RgbdFrame& frame, const Mask& mas
       if (weight < c.min_weight) continue;
       const Eigen::Vector3d p_camera((u - k.cx) / k.fx * z, y_over_z * z, z);
       const Eigen::Vector3d p_base = R * p_camera + t;
-      m.raw->push_back(pcl::PointXYZ(static_cast<float>(p_base.x()),
-                                     static_cast<float>(p_base.y()),
+      m.raw->push_back(pcl::PointXYZ(static_cast<float>(p_base.x()), static_cast<float>(p_base.y()),
                                      static_cast<float>(p_base.z())));
       m.raw_weight.push_back(weight);
       m.raw_pixel.push_back(static_cast<std::uint32_t>(row + static_cast<std::size_t>(u)));
@@ -319,8 +325,8 @@ PointCloudStats PointCloudBuilder::build(const RgbdFrame& frame, const Mask& mas
       }
     }
     for (std::size_t j = 0; j < nv; ++j) {
-      m.voxel_weight[j] = m.voxel_count[j] ? m.voxel_weight[j] / static_cast<float>(m.voxel_count[j])
-                                           : 0.0F;
+      m.voxel_weight[j] =
+          m.voxel_count[j] ? m.voxel_weight[j] / static_cast<float>(m.voxel_count[j]) : 0.0F;
     }
     cloud = m.voxelled;
     weights = &m.voxel_weight;
@@ -344,7 +350,8 @@ PointCloudStats PointCloudBuilder::build(const RgbdFrame& frame, const Mask& mas
     }
   } else {
     m.kept.resize(count);
-    for (std::size_t i = 0; i < count; ++i) m.kept[i] = static_cast<pcl::index_t>(i);
+    for (std::size_t i = 0; i < count; ++i)
+      m.kept[i] = static_cast<pcl::index_t>(i);
   }
   stats.outliers_removed = count - m.kept.size();
 

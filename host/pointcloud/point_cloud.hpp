@@ -55,24 +55,24 @@ struct PointCloud {
 };
 
 struct PointCloudConfig {
-  double min_depth_m = 0.1;          ///< depth outside [min, max] is ignored (sensor range)
+  double min_depth_m = 0.1;  ///< depth outside [min, max] is ignored (sensor range)
   double max_depth_m = 3.0;
-  double voxel_size_m = 0.003;       ///< edge of the voxel filter's cubes; 0: no voxel filter
-  int outlier_neighbours = 12;       ///< k of the statistical outlier removal; 0: no removal
-  double outlier_stddev_mul = 2.0;   ///< threshold in standard deviations of the mean distance
+  double voxel_size_m = 0.003;      ///< edge of the voxel filter's cubes; 0: no voxel filter
+  int outlier_neighbours = 12;      ///< k of the statistical outlier removal; 0: no removal
+  double outlier_stddev_mul = 2.0;  ///< threshold in standard deviations of the mean distance
   enum class OutlierSearch { kGrid, kKdTree };
   OutlierSearch outlier_search = OutlierSearch::kGrid;
-  double outlier_cell_m = 0.0;       ///< kGrid's cell size; 0: 2 × voxel_size_m (6 mm without voxels)
-  double contour_falloff_px = 6.0;   ///< distance from the contour at which the weight reaches 1
-  double min_weight = 0.0;           ///< points lighter than this are dropped before voxelising
+  double outlier_cell_m = 0.0;  ///< kGrid's cell size; 0: 2 × voxel_size_m (6 mm without voxels)
+  double contour_falloff_px = 6.0;  ///< distance from the contour at which the weight reaches 1
+  double min_weight = 0.0;          ///< points lighter than this are dropped before voxelising
 };
 
 void bind(config::Section& s, PointCloudConfig& config);
 
 /// What one build did (counts of points after each step).
 struct PointCloudStats {
-  std::size_t masked_pixels = 0;    ///< object pixels in the mask
-  std::size_t back_projected = 0;   ///< of them, with depth in range (and weight ≥ min_weight)
+  std::size_t masked_pixels = 0;   ///< object pixels in the mask
+  std::size_t back_projected = 0;  ///< of them, with depth in range (and weight ≥ min_weight)
   std::size_t after_voxel = 0;
   std::size_t outliers_removed = 0;
 };

@@ -15,10 +15,10 @@
 namespace imp::host {
 namespace {
 
-constexpr int kComponents = 5;          // cv::grabCut's GMMs have 5 components
-constexpr float kSureScore = 4.0F;      // score given outside the band: a confident pixel
-constexpr double kMaxLogRatio = 4.0;    // clamp of the colour log-likelihood ratio (symmetric,
-                                        // so that smoothing is a vote, not led by one side)
+constexpr int kComponents = 5;        // cv::grabCut's GMMs have 5 components
+constexpr float kSureScore = 4.0F;    // score given outside the band: a confident pixel
+constexpr double kMaxLogRatio = 4.0;  // clamp of the colour log-likelihood ratio (symmetric,
+                                      // so that smoothing is a vote, not led by one side)
 
 // One of cv::grabCut's colour models, read from its 1×65 CV_64F array: 5 weights, then 5 BGR
 // means, then 5 row-major 3×3 covariances (the layout of grabcut.cpp's GMM class).
@@ -36,7 +36,8 @@ class ColourModel {
       if (!(coefs[k] > 0.0)) continue;
       Eigen::Matrix3d cov;
       for (int i = 0; i < 3; ++i) {
-        for (int j = 0; j < 3; ++j) cov(i, j) = covs[9 * k + 3 * i + j];
+        for (int j = 0; j < 3; ++j)
+          cov(i, j) = covs[9 * k + 3 * i + j];
       }
       double det = cov.determinant();
       if (det <= std::numeric_limits<double>::epsilon()) {
@@ -63,7 +64,8 @@ class ColourModel {
     }
     if (count_ == 0) return -std::numeric_limits<double>::infinity();
     double sum = 0.0;
-    for (int k = 0; k < count_; ++k) sum += std::exp(terms[static_cast<std::size_t>(k)] - best);
+    for (int k = 0; k < count_; ++k)
+      sum += std::exp(terms[static_cast<std::size_t>(k)] - best);
     return best + std::log(sum);
   }
 
@@ -92,7 +94,8 @@ void to_features(const cv::Mat& bgr, cv::Mat& out, SegmentationConfig::ColourSpa
   cv::cvtColor(bgr, out, cv::COLOR_BGR2Lab);
   for (int y = 0; y < out.rows; ++y) {
     auto* p = out.ptr<std::uint8_t>(y);
-    for (int x = 0; x < out.cols; ++x) p[3 * x] = 128;
+    for (int x = 0; x < out.cols; ++x)
+      p[3 * x] = 128;
   }
 }
 
@@ -168,8 +171,9 @@ void bind(config::Section& s, SegmentationConfig& c) {
            "keep connected components at least this fraction of the largest (1: only it)");
   s.integer_as("min_area_px", c.min_area_px, {1, 100000000},
                "a smaller result counts as lost: the next frame re-initialises from the prior");
-  s.table("prior", [&](config::Section& t) { bind(t, c.prior); },
-          "where the object is on the first frame (no human in the loop)");
+  s.table(
+      "prior", [&](config::Section& t) { bind(t, c.prior); },
+      "where the object is on the first frame (no human in the loop)");
 }
 
 // ---- the segmenter -----------------------------------------------------------------------------
@@ -247,7 +251,8 @@ bool Segmenter::Impl::build_trimap(const SegmentationConfig& c, const CameraMode
           inside = true;
           for (int i = 0; i < 3; ++i) {
             const auto ii = static_cast<std::size_t>(i);
-            inside = inside && p_base(i) >= p.box_min_base_m[ii] && p_base(i) <= p.box_max_base_m[ii];
+            inside =
+                inside && p_base(i) >= p.box_min_base_m[ii] && p_base(i) <= p.box_max_base_m[ii];
           }
         }
         if (inside && depth_in) t[x] = cv::GC_PR_FGD;
@@ -366,8 +371,8 @@ void Segmenter::Impl::refine(const SegmentationConfig& c, const RgbdFrame& frame
       } else {
         const Eigen::Vector3d colour(px[3 * x], px[3 * x + 1], px[3 * x + 2]);
         const double ratio = fg_colour.log_likelihood(colour) - bg_colour.log_likelihood(colour);
-        s[x] = static_cast<float>(std::clamp(std::isnan(ratio) ? 0.0 : ratio, -kMaxLogRatio,
-                                             kMaxLogRatio));
+        s[x] = static_cast<float>(
+            std::clamp(std::isnan(ratio) ? 0.0 : ratio, -kMaxLogRatio, kMaxLogRatio));
       }
     }
   }
@@ -422,7 +427,8 @@ std::size_t Segmenter::Impl::keep_components(double fraction) {
   cv::Mat roi = mask(box);
   const int n = cv::connectedComponentsWithStats(roi, labels, stats, centroids, 8, CV_32S);
   int largest = 0;
-  for (int i = 1; i < n; ++i) largest = std::max(largest, stats.at<int>(i, cv::CC_STAT_AREA));
+  for (int i = 1; i < n; ++i)
+    largest = std::max(largest, stats.at<int>(i, cv::CC_STAT_AREA));
   const double keep_from = std::max(1.0, fraction * largest);
   std::size_t area = 0;
   keep.assign(static_cast<std::size_t>(n), 0);
@@ -460,7 +466,8 @@ void Segmenter::Impl::update_depth_gate(const SegmentationConfig& c, const RgbdF
     return;
   }
   const std::size_t last = depth_samples.size() - 1;
-  const auto lo_i = static_cast<std::size_t>(std::floor(c.depth_quantile * static_cast<double>(last)));
+  const auto lo_i =
+      static_cast<std::size_t>(std::floor(c.depth_quantile * static_cast<double>(last)));
   const auto hi_i = last - lo_i;
   std::nth_element(depth_samples.begin(), depth_samples.begin() + static_cast<std::ptrdiff_t>(lo_i),
                    depth_samples.end());
@@ -489,8 +496,9 @@ Segmenter::Segmenter(const SegmentationConfig& config) : config_(config) {
   require(c.min_area_px >= 1, "min_area_px", "must be >= 1");
   require(c.prior.depth_range_m[0] < c.prior.depth_range_m[1], "prior.depth_range_m",
           "expected near < far");
-  require(c.prior.region_px[0] < c.prior.region_px[2] && c.prior.region_px[1] < c.prior.region_px[3],
-          "prior.region_px", "empty region");
+  require(
+      c.prior.region_px[0] < c.prior.region_px[2] && c.prior.region_px[1] < c.prior.region_px[3],
+      "prior.region_px", "empty region");
   for (std::size_t i = 0; i < 3; ++i) {
     require(c.prior.box_min_base_m[i] < c.prior.box_max_base_m[i], "prior.box_max_base_m",
             "empty box");
@@ -502,14 +510,17 @@ Segmenter::~Segmenter() = default;
 Segmenter::Segmenter(Segmenter&&) noexcept = default;
 Segmenter& Segmenter::operator=(Segmenter&&) noexcept = default;
 
-void Segmenter::reset() { impl_->tracking = false; }
+void Segmenter::reset() {
+  impl_->tracking = false;
+}
 
 SegmentationResult Segmenter::segment(const RgbdFrame& frame, Mask& out) {
   Impl& m = *impl_;
   const auto& c = config_;
   const int w = frame.width();
   const int h = frame.height();
-  const std::size_t n = static_cast<std::size_t>(std::max(w, 0)) * static_cast<std::size_t>(std::max(h, 0));
+  const std::size_t n =
+      static_cast<std::size_t>(std::max(w, 0)) * static_cast<std::size_t>(std::max(h, 0));
   if (w < 8 * c.downsample || h < 8 * c.downsample) {
     throw std::invalid_argument("Segmenter::segment: frame " + std::to_string(frame.sequence) +
                                 " is " + std::to_string(w) + "x" + std::to_string(h) +
@@ -574,7 +585,8 @@ SegmentationResult Segmenter::segment(const RgbdFrame& frame, Mask& out) {
     for (int y = 0; y < coarse.height; ++y) {
       const auto* t = m.trimap.ptr<std::uint8_t>(y);
       auto* f = m.coarse_fg.ptr<std::uint8_t>(y);
-      for (int x = 0; x < coarse.width; ++x) f[x] = (t[x] & 1) ? 255 : 0;
+      for (int x = 0; x < coarse.width; ++x)
+        f[x] = (t[x] & 1) ? 255 : 0;
     }
     if (box_mask) {
       cv::resize(m.coarse_fg, m.mask, m.mask.size(), 0.0, 0.0, cv::INTER_NEAREST);

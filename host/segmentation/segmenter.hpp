@@ -57,21 +57,21 @@ struct SegmentationConfig {
   /// shading does not split the object), kBgr = the raw colour.
   enum class ColourSpace { kChroma, kBgr };
   ColourSpace colour_space = ColourSpace::kChroma;
-  int downsample = 4;           ///< coarse level = full resolution / downsample
-  int initial_iterations = 5;   ///< coarse GrabCut iterations when initialising from the prior
+  int downsample = 4;          ///< coarse level = full resolution / downsample
+  int initial_iterations = 5;  ///< coarse GrabCut iterations when initialising from the prior
   double sure_foreground_margin_px = 12.0;  ///< previous mask eroded by this is sure object
   double search_margin_px = 16.0;  ///< beyond the previous mask dilated by this: sure background
   /// ... except pixels within this of the previous mask whose depth passes the depth gate: they
   /// stay probable background, so a part of the object the arm had cut off (and that moved
   /// farther than search_margin_px from the tracked part) is found again.
   double reacquire_margin_px = 64.0;
-  double near_margin_m = 0.03;  ///< nearer than the object's near depth minus this: background
-  double far_margin_m = 0.05;   ///< farther than the object's far depth plus this: background
-  double depth_quantile = 0.01; ///< the object's near/far depth: these quantiles of its depths
-  double refine_band_px = 6.0;  ///< half-width of the full-resolution refinement band
+  double near_margin_m = 0.03;       ///< nearer than the object's near depth minus this: background
+  double far_margin_m = 0.05;        ///< farther than the object's far depth plus this: background
+  double depth_quantile = 0.01;      ///< the object's near/far depth: these quantiles of its depths
+  double refine_band_px = 6.0;       ///< half-width of the full-resolution refinement band
   double refine_smoothing_px = 1.0;  ///< σ of the Gaussian smoothing the band's scores (0: none)
-  double keep_component_fraction = 0.002; ///< keep components ≥ this × the largest (1: largest)
-  int min_area_px = 400;        ///< a smaller result counts as lost (re-initialise next frame)
+  double keep_component_fraction = 0.002;  ///< keep components ≥ this × the largest (1: largest)
+  int min_area_px = 400;  ///< a smaller result counts as lost (re-initialise next frame)
   SegmentationPrior prior;
 };
 
@@ -86,8 +86,8 @@ enum class SegmentationState {
 
 struct SegmentationResult {
   SegmentationState state = SegmentationState::kLost;
-  std::size_t area_px = 0;     ///< object pixels in the mask
-  double depth_near_m = 0.0;   ///< depth gate used on this frame [m]
+  std::size_t area_px = 0;    ///< object pixels in the mask
+  double depth_near_m = 0.0;  ///< depth gate used on this frame [m]
   double depth_far_m = 0.0;
 };
 

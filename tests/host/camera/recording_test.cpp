@@ -80,7 +80,8 @@ TEST(Recording, RoundTripIsBitExact) {
   const CameraModel cam = test_camera();
   {
     RecordingWriter writer(dir.path(), cam);
-    for (std::uint64_t s = 5; s < 9; ++s) writer.write(test_frame(cam, s));
+    for (std::uint64_t s = 5; s < 9; ++s)
+      writer.write(test_frame(cam, s));
     EXPECT_EQ(writer.frame_count(), 4U);
   }
   RecordedSequenceSource source(dir.path());
@@ -119,13 +120,19 @@ TEST(Recording, CalibrationFileRoundTripsExactly) {
 TEST(Recording, WriterRefusesToOverwriteUnlessAsked) {
   TempDir dir("overwrite");
   const CameraModel cam = test_camera();
-  { RecordingWriter w(dir.path(), cam); w.write(test_frame(cam, 0)); }
+  {
+    RecordingWriter w(dir.path(), cam);
+    w.write(test_frame(cam, 0));
+  }
   const std::string msg = thrown_message([&] { RecordingWriter w(dir.path(), cam); });
   EXPECT_NE(msg.find("timestamps.txt"), std::string::npos) << msg;
   EXPECT_NE(msg.find("already exists"), std::string::npos) << msg;
   RecordingWriterOptions o;
   o.overwrite = true;
-  { RecordingWriter w(dir.path(), cam, o); w.write(test_frame(cam, 3)); }
+  {
+    RecordingWriter w(dir.path(), cam, o);
+    w.write(test_frame(cam, 3));
+  }
   RecordedSequenceSource s(dir.path());
   EXPECT_EQ(s.frame_count(), 1U);
 }

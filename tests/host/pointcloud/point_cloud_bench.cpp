@@ -46,7 +46,9 @@ void BM_WithVoxelFilter(benchmark::State& state) {
 }
 BENCHMARK(BM_WithVoxelFilter)->Unit(benchmark::kMillisecond);
 
-void BM_FullStageDefaultConfig(benchmark::State& state) { run(state, PointCloudConfig{}); }
+void BM_FullStageDefaultConfig(benchmark::State& state) {
+  run(state, PointCloudConfig{});
+}
 BENCHMARK(BM_FullStageDefaultConfig)->Unit(benchmark::kMillisecond);
 
 // The same with PCL's StatisticalOutlierRemoval (FLANN k-d tree) in place of the grid search.

@@ -44,7 +44,9 @@ PointCloudConfig raw_config() {  // back-projection only: no voxels, no outliers
   return c;
 }
 
-std::size_t px(int u, int v) { return static_cast<std::size_t>(v * kW + u); }
+std::size_t px(int u, int v) {
+  return static_cast<std::size_t>(v * kW + u);
+}
 
 // The camera-frame point of pixel (u, v) at depth z, computed independently of the library.
 Eigen::Vector3d pinhole(const PinholeIntrinsics& k, int u, int v, double z) {
@@ -294,7 +296,8 @@ TEST(PointCloud, IgnoresHolesAndDepthOutsideTheRange) {
   mask.reshape(kW, kH);
   for (int u = 0; u < 40; ++u) {
     mask.data[px(u, 10)] = Mask::kObject;
-    f.depth[px(u, 10)] = static_cast<std::uint16_t>(u < 10 ? 0 : (u < 20 ? 50 : (u < 30 ? 800 : 5000)));
+    f.depth[px(u, 10)] =
+        static_cast<std::uint16_t>(u < 10 ? 0 : (u < 20 ? 50 : (u < 30 ? 800 : 5000)));
   }
   PointCloud cloud;
   const PointCloudStats st = build_point_cloud(f, mask, f.camera, raw_config(), cloud);
@@ -331,8 +334,7 @@ TEST(PointCloudConfig, InconsistentValuesNameTheField) {
             std::string::npos);
   c = PointCloudConfig{};
   c.max_depth_m = 0.05;
-  EXPECT_NE(thrown_message([&] { PointCloudBuilder b(c); }).find("max_depth_m"),
-            std::string::npos);
+  EXPECT_NE(thrown_message([&] { PointCloudBuilder b(c); }).find("max_depth_m"), std::string::npos);
   PointCloudConfig d;
   config::load_string("voxel_size_m = 0.005\noutlier_neighbours = 8\n", "cloud.toml",
                       [&](config::Section& s) { bind(s, d); });
@@ -358,17 +360,17 @@ TEST(PointCloud, BalloonCloudLiesOnTheTrueSphereInTheBaseFrame) {
   std::vector<double> err;
   for (std::size_t i = 0; i < cloud.size(); ++i) {
     ASSERT_TRUE(f.object.data[cloud.pixels[i]] != 0);
-    err.push_back(
-        std::abs((cloud.points[i].cast<double>() - sc.balloon_centre_base_m).norm() -
-                 sc.balloon_radius_m));
+    err.push_back(std::abs((cloud.points[i].cast<double>() - sc.balloon_centre_base_m).norm() -
+                           sc.balloon_radius_m));
   }
   std::sort(err.begin(), err.end());
   const double p50 = err[err.size() / 2];
   const double p95 = err[err.size() * 95 / 100];
-  std::printf("balloon cloud: %zu px -> %zu points -> %zu voxels, %zu outliers; |r - R| median "
-              "%.2f mm, p95 %.2f mm\n",
-              st.masked_pixels, st.back_projected, st.after_voxel, st.outliers_removed,
-              1e3 * p50, 1e3 * p95);
+  std::printf(
+      "balloon cloud: %zu px -> %zu points -> %zu voxels, %zu outliers; |r - R| median "
+      "%.2f mm, p95 %.2f mm\n",
+      st.masked_pixels, st.back_projected, st.after_voxel, st.outliers_removed, 1e3 * p50,
+      1e3 * p95);
   EXPECT_LT(p50, 0.0008);
   EXPECT_LT(p95, 0.0025);
   // The same builder again reuses its buffers and gives the same cloud.

@@ -93,7 +93,8 @@ void BM_FullResolutionGrabCut(benchmark::State& state) {
     const std::size_t k_prev = ping_pong(step - 1);
     ++step;
     if (prev.empty()) {
-      prev = cv::Mat(h, w, CV_8UC1, const_cast<std::uint8_t*>(f[k_prev].object.data.data())).clone();
+      prev =
+          cv::Mat(h, w, CV_8UC1, const_cast<std::uint8_t*>(f[k_prev].object.data.data())).clone();
     }
     const cv::Mat bgr(h, w, CV_8UC3, const_cast<std::uint8_t*>(f[k].frame.bgr.data()));
     const double t0 = thread_cpu_ms();
@@ -127,7 +128,8 @@ double minimum(const std::vector<double>& v) {
 }
 double mean(const std::vector<double>& v) {
   double s = 0.0;
-  for (double x : v) s += x;
+  for (double x : v)
+    s += x;
   return v.empty() ? 0.0 : s / static_cast<double>(v.size());
 }
 
@@ -144,15 +146,17 @@ int main(int argc, char** argv) {
   const double ours = median(g_ours.ms);
   const double theirs = median(g_grabcut.ms);
   if (!g_ours.ms.empty()) {
-    std::printf("coarse-to-fine Segmenter: median %.2f ms/frame CPU = %.0f frames/s on one core "
-                "(%zu frames), IoU min %.4f mean %.4f\n",
-                ours, 1e3 / ours, g_ours.ms.size(), minimum(g_ours.iou), mean(g_ours.iou));
+    std::printf(
+        "coarse-to-fine Segmenter: median %.2f ms/frame CPU = %.0f frames/s on one core "
+        "(%zu frames), IoU min %.4f mean %.4f\n",
+        ours, 1e3 / ours, g_ours.ms.size(), minimum(g_ours.iou), mean(g_ours.iou));
   }
   if (!g_grabcut.ms.empty()) {
-    std::printf("full-resolution cv::grabCut (%d iterations): median %.1f ms/frame CPU "
-                "(%zu frames), IoU min %.4f mean %.4f\n",
-                kGrabCutIterations, theirs, g_grabcut.ms.size(), minimum(g_grabcut.iou),
-                mean(g_grabcut.iou));
+    std::printf(
+        "full-resolution cv::grabCut (%d iterations): median %.1f ms/frame CPU "
+        "(%zu frames), IoU min %.4f mean %.4f\n",
+        kGrabCutIterations, theirs, g_grabcut.ms.size(), minimum(g_grabcut.iou),
+        mean(g_grabcut.iou));
   }
   if (!g_ours.ms.empty() && !g_grabcut.ms.empty()) {
     // The Segmenter's IoU over the same playback steps as cv::grabCut's (its first pass).
@@ -161,10 +165,10 @@ int main(int argc, char** argv) {
       if (g_ours.step[i] <= g_grabcut.step.back()) same.push_back(g_ours.iou[i]);
     }
     same.resize(std::min(same.size(), g_grabcut.iou.size()));
-    std::printf("on the same %zu frames: Segmenter IoU min %.4f mean %.4f, cv::grabCut IoU min "
-                "%.4f mean %.4f\n",
-                same.size(), minimum(same), mean(same), minimum(g_grabcut.iou),
-                mean(g_grabcut.iou));
+    std::printf(
+        "on the same %zu frames: Segmenter IoU min %.4f mean %.4f, cv::grabCut IoU min "
+        "%.4f mean %.4f\n",
+        same.size(), minimum(same), mean(same), minimum(g_grabcut.iou), mean(g_grabcut.iou));
   }
   if (ours > 0.0 && theirs > 0.0) {
     std::printf("speed-up (median full-resolution grabCut / median Segmenter): %.1fx\n",

@@ -68,11 +68,10 @@ std::vector<SimFrame> simulate(int n, double swing_rad) {
     const int h = f.frame.height();
     f.object = label_mask(truth, w, h, sim::PixelLabel::kObject);
     f.robot = label_mask(truth, w, h, sim::PixelLabel::kRobot);
-    f.occluded_fraction =
-        bare_truth.object_pixels == 0
-            ? 0.0
-            : 1.0 - static_cast<double>(truth.object_pixels) /
-                        static_cast<double>(bare_truth.object_pixels);
+    f.occluded_fraction = bare_truth.object_pixels == 0
+                              ? 0.0
+                              : 1.0 - static_cast<double>(truth.object_pixels) /
+                                          static_cast<double>(bare_truth.object_pixels);
     frames.push_back(std::move(f));
     // Advance the clock to the next frame (the balloon breathes), the arm held by gravity
     // compensation.
@@ -99,7 +98,8 @@ SegmentationConfig sim_config() {
 
 std::size_t overlap(const Mask& a, const Mask& b) {
   std::size_t n = 0;
-  for (std::size_t i = 0; i < a.data.size(); ++i) n += (a.data[i] != 0 && b.data[i] != 0);
+  for (std::size_t i = 0; i < a.data.size(); ++i)
+    n += (a.data[i] != 0 && b.data[i] != 0);
   return n;
 }
 
@@ -131,10 +131,11 @@ void check_sequence(int n, double swing_rad) {
               0.005 * static_cast<double>(std::max<std::size_t>(f.robot.count(), 1)))
         << "frame " << f.frame.sequence << ": robot pixels labelled object";
   }
-  std::printf("simulator: %zu frames, arm hides up to %.0f %% (%d frames >= 30 %%), worst IoU "
-              "%.4f (frame %llu; %.4f over the frames >= 30 %%)\n",
-              frames.size(), 100.0 * max_occluded, occluded_frames, worst,
-              static_cast<unsigned long long>(worst_frame), worst_occluded);
+  std::printf(
+      "simulator: %zu frames, arm hides up to %.0f %% (%d frames >= 30 %%), worst IoU "
+      "%.4f (frame %llu; %.4f over the frames >= 30 %%)\n",
+      frames.size(), 100.0 * max_occluded, occluded_frames, worst,
+      static_cast<unsigned long long>(worst_frame), worst_occluded);
   EXPECT_GE(occluded_frames, n / 2) << "the sweep must hide at least 30 % on most frames";
 }
 

@@ -18,7 +18,8 @@ using test::SyntheticFrame;
 // Pixels of `a` that are also in `b`.
 std::size_t overlap(const Mask& a, const Mask& b) {
   std::size_t n = 0;
-  for (std::size_t i = 0; i < a.data.size(); ++i) n += (a.data[i] != 0 && b.data[i] != 0);
+  for (std::size_t i = 0; i < a.data.size(); ++i)
+    n += (a.data[i] != 0 && b.data[i] != 0);
   return n;
 }
 
@@ -51,9 +52,8 @@ TEST(SegmentationConfig, InconsistentValuesNameTheField) {
 
 TEST(SegmentationConfig, ReadsTomlAndReportsBadKeys) {
   SegmentationConfig c;
-  config::load_string(
-      "downsample = 2\n[prior]\nkind = \"base_box\"\ndepth_range_m = [0.3, 1.5]\n", "seg.toml",
-      [&](config::Section& s) { bind(s, c); });
+  config::load_string("downsample = 2\n[prior]\nkind = \"base_box\"\ndepth_range_m = [0.3, 1.5]\n",
+                      "seg.toml", [&](config::Section& s) { bind(s, c); });
   EXPECT_EQ(c.downsample, 2);
   EXPECT_EQ(c.prior.kind, SegmentationPrior::Kind::kBaseBox);
   EXPECT_DOUBLE_EQ(c.prior.depth_range_m[1], 1.5);
@@ -155,7 +155,8 @@ TEST(Segmenter, InitialisesFromAnImageRegionWithTheArmInFront) {
   std::printf("initialised from an image region, arm hides %.0f %%: IoU %.4f\n",
               100.0 * f.occluded_fraction, iou);
   EXPECT_GE(iou, 0.97);
-  EXPECT_LT(static_cast<double>(overlap(out, f.robot)), 0.01 * static_cast<double>(f.robot.count()));
+  EXPECT_LT(static_cast<double>(overlap(out, f.robot)),
+            0.01 * static_cast<double>(f.robot.count()));
 }
 
 // A breathing balloon with the arm sweeping across it, hiding 30 % or more: every frame's mask

@@ -1,4 +1,7 @@
-// The DEM's seed axis over a tracking session, so that the Dynamic Canonical Space does not spin.
+// The DEM's seed axis over a tracking session by projection from frame to frame. SurfacePatch
+// uses it for the SCS axis and as the fallback of its material-anchored (Kabsch) DCS axis: a
+// projected axis picks up the holonomy of the seed normal's path (2π(1 − cos α) per coning cycle
+// of half-angle α) and random-walks under normal noise, which the Kabsch fit does not.
 //
 // First frame: the configured reference direction (default: robot base +x) projected onto the
 // tangent plane at the seed. Every later frame: the previous frame's seed axis projected onto the

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -259,6 +260,7 @@ TEST(Pipeline, FemTrackerKeepsThePatchWithinAFewMillimetresOfTheTrueSphere) {
   PipelineConfig config;
   Pipeline pipeline(config);
   double worst = 0.0;
+  double worst_dcs = 0.0;
   double sum2 = 0.0;
   std::size_t count = 0;
   std::size_t snapshots = 0;
@@ -269,6 +271,19 @@ TEST(Pipeline, FemTrackerKeepsThePatchWithinAFewMillimetresOfTheTrueSphere) {
     if (rec.frames[k].capture_time_ns < 1'000'000'000) continue;  // after the first second
     const double e = radial_error(*out.state, rec.centre, rec.radius_m[k]);
     worst = std::max(worst, e);
+    // The DCS against the exact log map of the true sphere at the tracked seed (both points
+    // projected onto the sphere), in the frame of the DCS seed axis: the DEM on a tracked mesh.
+    const Vec3 d0 = (out.state->position[0] - rec.centre).normalized();
+    const Vec3 axis = pipeline.patch()->seed_axis();
+    const Vec3 e1 = (axis - d0 * d0.dot(axis)).normalized();
+    const Vec3 e2 = d0.cross(e1);
+    for (std::uint32_t v = 1; v < out.state->vertex_count; ++v) {
+      const Vec3 d = (out.state->position[v] - rec.centre).normalized();
+      const double theta = std::acos(std::clamp(d.dot(d0), -1.0, 1.0));
+      const Vec3 t = (d - d0 * d.dot(d0)).normalized();
+      const Eigen::Vector2d exact = rec.radius_m[k] * theta * Eigen::Vector2d(t.dot(e1), t.dot(e2));
+      worst_dcs = std::max(worst_dcs, (out.state->uv_dcs[v] - exact).norm());
+    }
     for (std::uint32_t v = 0; v < out.state->vertex_count; ++v) {
       const double d = (out.state->position[v] - rec.centre).norm() - rec.radius_m[k];
       sum2 += d * d;
@@ -278,9 +293,11 @@ TEST(Pipeline, FemTrackerKeepsThePatchWithinAFewMillimetresOfTheTrueSphere) {
   ASSERT_GT(count, 0U);
   const double rms = std::sqrt(sum2 / static_cast<double>(count));
   std::printf("FEM pipeline: %zu snapshots of %zu frames; patch radial error after 1 s: "
-              "RMS %.2f mm, max %.2f mm\n", snapshots, rec.frames.size(), rms * 1e3, worst * 1e3);
+              "RMS %.2f mm, max %.2f mm; DCS vs the true sphere's log map: max %.2f mm\n", snapshots,
+              rec.frames.size(), rms * 1e3, worst * 1e3, worst_dcs * 1e3);
   EXPECT_GE(snapshots, rec.frames.size() - 2);
   EXPECT_LE(worst, 3e-3);
+  EXPECT_LE(worst_dcs, 3e-3);
 }
 
 }  // namespace

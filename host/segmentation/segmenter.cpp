@@ -169,6 +169,9 @@ void bind(config::Section& s, SegmentationConfig& c) {
            "sigma of the Gaussian smoothing the band's scores (0: none)");
   s.number("keep_component_fraction", c.keep_component_fraction, {0.0, 1.0}, "",
            "keep connected components at least this fraction of the largest (1: only it)");
+  s.number("min_colour_agreement", c.min_colour_agreement, {0.0, 1.0}, "",
+           "a cut whose object pixels favour the object's colour model less often than this "
+           "counts as lost (0: never)");
   s.integer_as("min_area_px", c.min_area_px, {1, 100000000},
                "a smaller result counts as lost: the next frame re-initialises from the prior");
   s.table(
@@ -193,7 +196,10 @@ struct Segmenter::Impl {
   void refine(const SegmentationConfig& c, const RgbdFrame& frame, const cv::Mat& bgr,
               const cv::Mat& depth);
   // Re-learns the colour models from this frame's result (for the next frame's frozen cut).
-  void learn_models(const SegmentationConfig& c);
+  // Share of the coarse cut's object pixels whose colour favours the object model (1 if none).
+  double colour_agreement();
+  // Returns false (models unchanged) when the result has too few object or background samples.
+  bool learn_models(const SegmentationConfig& c);
   // Keeps the largest component (and those ≥ fraction of it) of `mask`; returns the area.
   std::size_t keep_components(double fraction);
   void update_depth_gate(const SegmentationConfig& c, const RgbdFrame& frame);
@@ -393,12 +399,30 @@ void Segmenter::Impl::refine(const SegmentationConfig& c, const RgbdFrame& frame
   }
 }
 
-void Segmenter::Impl::learn_models(const SegmentationConfig& c) {
+double Segmenter::Impl::colour_agreement() {
+  fg_colour.load(fgd_model);
+  bg_colour.load(bgd_model);
+  std::size_t object = 0;
+  std::size_t agree = 0;
+  for (int y = work.y; y < work.y + work.height; ++y) {
+    const auto* f = coarse_fg.ptr<std::uint8_t>(y);
+    const auto* px = coarse_bgr.ptr<std::uint8_t>(y);
+    for (int x = work.x; x < work.x + work.width; ++x) {
+      if (f[x] == 0) continue;
+      ++object;
+      const Eigen::Vector3d colour(px[3 * x], px[3 * x + 1], px[3 * x + 2]);
+      agree += fg_colour.log_likelihood(colour) > bg_colour.log_likelihood(colour);
+    }
+  }
+  return object == 0 ? 1.0 : static_cast<double>(agree) / static_cast<double>(object);
+}
+
+bool Segmenter::Impl::learn_models(const SegmentationConfig& c) {
   // The result at the coarse level as sure labels: one GrabCut iteration on it learns the GMMs
   // from exactly these labels (its cut then changes nothing; its labels are discarded).
   cv::resize(mask, prev_coarse, coarse_bgr.size(), 0.0, 0.0, cv::INTER_AREA);
   const cv::Rect box = cv::boundingRect(prev_coarse > 127);
-  if (box.area() == 0) return;
+  if (box.area() == 0) return false;
   const int margin = std::max(4, static_cast<int>(std::lround(c.search_margin_px / c.downsample)));
   const cv::Rect rect =
       cv::Rect(box.x - margin, box.y - margin, box.width + 2 * margin, box.height + 2 * margin) &
@@ -416,9 +440,10 @@ void Segmenter::Impl::learn_models(const SegmentationConfig& c) {
       background += !fg;
     }
   }
-  if (object < 4 * kComponents || background < 4 * kComponents) return;  // keep the old models
+  if (object < 4 * kComponents || background < 4 * kComponents) return false;
   cv::Mat learn_roi = learn(rect);
   cv::grabCut(coarse_bgr(rect), learn_roi, cv::Rect(), bgd_model, fgd_model, 1, cv::GC_EVAL);
+  return true;
 }
 
 std::size_t Segmenter::Impl::keep_components(double fraction) {
@@ -494,6 +519,8 @@ Segmenter::Segmenter(const SegmentationConfig& config) : config_(config) {
   require(c.keep_component_fraction >= 0.0 && c.keep_component_fraction <= 1.0,
           "keep_component_fraction", "expected [0, 1]");
   require(c.min_area_px >= 1, "min_area_px", "must be >= 1");
+  require(c.min_colour_agreement >= 0.0 && c.min_colour_agreement <= 1.0, "min_colour_agreement",
+          "expected [0, 1]");
   require(c.prior.depth_range_m[0] < c.prior.depth_range_m[1], "prior.depth_range_m",
           "expected near < far");
   require(
@@ -588,6 +615,10 @@ SegmentationResult Segmenter::segment(const RgbdFrame& frame, Mask& out) {
       for (int x = 0; x < coarse.width; ++x)
         f[x] = (t[x] & 1) ? 255 : 0;
     }
+    if (!box_mask && m.colour_agreement() < c.min_colour_agreement) {
+      area = 0;
+      break;
+    }
     if (box_mask) {
       cv::resize(m.coarse_fg, m.mask, m.mask.size(), 0.0, 0.0, cv::INTER_NEAREST);
     } else {
@@ -599,7 +630,12 @@ SegmentationResult Segmenter::segment(const RgbdFrame& frame, Mask& out) {
       break;
     }
     m.update_depth_gate(c, frame);
-    m.learn_models(c);
+    // Without models learnt from this frame (a result with too few object or background samples
+    // at the coarse level), a first frame is lost; a tracked frame keeps the previous models.
+    if (!m.learn_models(c) && from_prior) {
+      area = 0;
+      break;
+    }
   }
 
   out.reshape(w, h);

@@ -71,6 +71,10 @@ struct SegmentationConfig {
   double refine_band_px = 6.0;       ///< half-width of the full-resolution refinement band
   double refine_smoothing_px = 1.0;  ///< σ of the Gaussian smoothing the band's scores (0: none)
   double keep_component_fraction = 0.002;  ///< keep components ≥ this × the largest (1: largest)
+  /// A cut whose object pixels agree with the object's colour model (log-likelihood ratio > 0)
+  /// less often than this counts as lost: the sure-object seed is a hard constraint, so without
+  /// this check a vanished object would leave its seed tracked on whatever replaced it.
+  double min_colour_agreement = 0.5;
   int min_area_px = 400;  ///< a smaller result counts as lost (re-initialise next frame)
   SegmentationPrior prior;
 };

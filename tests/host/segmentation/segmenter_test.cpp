@@ -184,6 +184,23 @@ TEST(Segmenter, TracksABreathingBalloonBehindTheArmWithIouAbove097) {
   EXPECT_GE(max_occluded, 0.30);
 }
 
+TEST(Segmenter, LosesTheObjectWhenItLeavesTheViewAndFindsItAgain) {
+  Segmenter seg(box_prior_config());
+  test::SyntheticScene sc;
+  const SyntheticFrame with = test::render(sc);
+  test::SyntheticScene gone = sc;
+  gone.balloon_centre_base_m.y() = 3.0;  // out of view; the table and wall stay
+  const SyntheticFrame without = test::render(gone, 1, 33'333'333);
+  Mask out;
+  EXPECT_EQ(seg.segment(with.frame, out).state, SegmentationState::kInitialised);
+  const SegmentationResult lost = seg.segment(without.frame, out);
+  EXPECT_EQ(lost.state, SegmentationState::kLost);
+  EXPECT_EQ(out.count(), 0U);
+  const SegmentationResult again = seg.segment(with.frame, out);
+  EXPECT_EQ(again.state, SegmentationState::kInitialised);
+  EXPECT_GE(intersection_over_union(out, with.object), 0.97);
+}
+
 TEST(Segmenter, ReinitialisesAfterReset) {
   Segmenter seg(box_prior_config());
   test::SyntheticScene sc;

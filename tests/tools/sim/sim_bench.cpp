@@ -4,6 +4,8 @@
 //   build/<dir>/tests/tools/sim/sim_bench --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 
+#include <time.h>
+
 #include <chrono>
 
 #include "tools/sim/renderer.hpp"
@@ -47,20 +49,32 @@ void BM_PhysicsStep(benchmark::State& state) {
 BENCHMARK(BM_PhysicsStep)->Unit(benchmark::kMicrosecond);
 
 // The 20 s stepped run of the paper's scenario: 20 000 physics steps, 600 camera frames, no
-// perception, no log. realtime_factor = simulated seconds / wall seconds.
+// perception, no log. realtime_factor = simulated seconds / wall seconds; on a shared machine
+// the wall clock includes other processes' time, so realtime_factor_cpu divides by this
+// thread's CPU time instead (what one free core would take).
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 void BM_SteppedRun20s(benchmark::State& state) {
   Scenario sc;
   sc.run.duration_s = 20.0;
   double wall = 0.0;
+  double cpu = 0.0;
   for (auto _ : state) {
     Simulation sim(sc);
     const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = thread_cpu_s();
     sim.run();
+    cpu += thread_cpu_s() - c0;
     wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     benchmark::DoNotOptimize(sim.frames_rendered());
   }
-  state.counters["realtime_factor"] =
-      20.0 * static_cast<double>(state.iterations()) / wall;
+  const double simulated = 20.0 * static_cast<double>(state.iterations());
+  state.counters["realtime_factor"] = simulated / wall;
+  state.counters["realtime_factor_cpu"] = simulated / cpu;
 }
 BENCHMARK(BM_SteppedRun20s)->Iterations(1)->Unit(benchmark::kSecond);
 

@@ -15,6 +15,12 @@ namespace {
 
 using SteadyClock = std::chrono::steady_clock;
 
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 double seconds_since(SteadyClock::time_point start) {
   return std::chrono::duration<double>(SteadyClock::now() - start).count();
 }
@@ -72,6 +78,7 @@ void Pipeline::front(const RgbdFrame& frame, FrontResult& out) {
   out.times = {};
   out.ok = false;
   out.error.clear();
+  const double cpu0 = thread_cpu_s();
   try {
     const auto pixels = static_cast<std::size_t>(frame.width()) *
                         static_cast<std::size_t>(frame.height());
@@ -95,9 +102,17 @@ void Pipeline::front(const RgbdFrame& frame, FrontResult& out) {
     ++counters_.rejected_frames;
     out.error = e.what();
   }
+  out.times.front_cpu_s = thread_cpu_s() - cpu0;
 }
 
 const PipelineOutput& Pipeline::back(const FrontResult& in) {
+  const double cpu0 = thread_cpu_s();
+  PipelineOutput& o = back_stages(in);
+  o.times.back_cpu_s = thread_cpu_s() - cpu0;
+  return o;
+}
+
+PipelineOutput& Pipeline::back_stages(const FrontResult& in) {
   PipelineOutput& o = output_;
   o.frame_sequence = in.frame_sequence;
   o.capture_time_ns = in.capture_time_ns;

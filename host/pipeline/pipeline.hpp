@@ -48,6 +48,10 @@ struct StageTimes {
   double tracking_s = 0.0;
   double patch_s = 0.0;     ///< selection (first frame) or DCS update
   double snapshot_s = 0.0;
+  /// CPU time of the calling thread in front() and in back() [s]: the cost without the waits
+  /// of a loaded machine (the wall times above include them).
+  double front_cpu_s = 0.0;
+  double back_cpu_s = 0.0;
   [[nodiscard]] double total_s() const {
     return segmentation_s + point_cloud_s + tracking_s + patch_s + snapshot_s;
   }
@@ -137,6 +141,8 @@ class Pipeline {
   [[nodiscard]] TrackingStage& tracker() { return *tracker_; }
 
  private:
+  PipelineOutput& back_stages(const FrontResult& in);
+
   PipelineConfig config_;
   std::unique_ptr<TrackingStage> tracker_;
   Segmenter segmenter_;

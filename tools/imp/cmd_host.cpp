@@ -148,7 +148,7 @@ class Recorder {
       timing_.open(o.timing);
       if (!timing_) throw std::runtime_error("--timing: cannot open '" + o.timing + "' for writing");
       timing_ << "frame,capture_time_ns,segmentation_ms,point_cloud_ms,tracking_ms,patch_ms,"
-                 "snapshot_ms,total_ms,visible_fraction,residual_mm,tracking,snapshot,error\n";
+                 "snapshot_ms,total_ms,cpu_ms,visible_fraction,residual_mm,tracking,snapshot,error\n";
     }
   }
 
@@ -157,9 +157,10 @@ class Recorder {
     if (out.topology != nullptr) writer_.write_topology(*out.topology);
     if (out.snapshot != nullptr) writer_.write_snapshot(*out.snapshot);
     const auto& t = out.times;
-    for (int k = 0; k < 6; ++k) {
+    for (int k = 0; k < 7; ++k) {
       const double v = k == 0 ? t.segmentation_s : k == 1 ? t.point_cloud_s : k == 2 ? t.tracking_s
-                     : k == 3 ? t.patch_s : k == 4 ? t.snapshot_s : t.total_s();
+                     : k == 3 ? t.patch_s : k == 4 ? t.snapshot_s : k == 5 ? t.total_s()
+                     : t.front_cpu_s + t.back_cpu_s;
       stage_ms_[static_cast<std::size_t>(k)].push_back(v * 1e3);
     }
     if (timing_.is_open()) {
@@ -167,11 +168,12 @@ class Recorder {
       std::replace(error.begin(), error.end(), ',', ';');
       std::replace(error.begin(), error.end(), '\n', ' ');
       char line[512];
-      std::snprintf(line, sizeof line, "%llu,%lld,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.4f,%.4f,%.*s,%d,",
+      std::snprintf(line, sizeof line, "%llu,%lld,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.4f,%.4f,%.*s,%d,",
                     static_cast<unsigned long long>(out.frame_sequence),
                     static_cast<long long>(out.capture_time_ns), t.segmentation_s * 1e3,
                     t.point_cloud_s * 1e3, t.tracking_s * 1e3, t.patch_s * 1e3,
-                    t.snapshot_s * 1e3, t.total_s() * 1e3, out.quality.visible_fraction,
+                    t.snapshot_s * 1e3, t.total_s() * 1e3,
+                    (t.front_cpu_s + t.back_cpu_s) * 1e3, out.quality.visible_fraction,
                     out.quality.residual_m * 1e3,
                     static_cast<int>(host::to_string(out.tracking).size()),
                     host::to_string(out.tracking).data(), out.snapshot != nullptr ? 1 : 0);
@@ -203,14 +205,14 @@ class Recorder {
       if (!timing_) throw std::runtime_error("--timing: write failed");
     }
     if (!quiet_) std::fputc('\n', stderr);
-    static const char* names[6] = {"segmentation", "point cloud", "tracking", "patch/DEM",
-                                   "snapshot", "total"};
+    static const char* names[7] = {"segmentation", "point cloud", "tracking", "patch/DEM",
+                                   "snapshot", "total", "CPU total"};
     std::fprintf(stderr, "imp host: %llu frames, %llu snapshots (%llu bytes) written\n",
                  static_cast<unsigned long long>(frames_),
                  static_cast<unsigned long long>(writer_.snapshots()),
                  static_cast<unsigned long long>(writer_.bytes()));
     std::fprintf(stderr, "  stage          median ms   p99 ms\n");
-    for (std::size_t k = 0; k < 6; ++k) {
+    for (std::size_t k = 0; k < 7; ++k) {
       std::fprintf(stderr, "  %-13s %9.2f %9.2f\n", names[k], percentile(stage_ms_[k], 0.5),
                    percentile(stage_ms_[k], 0.99));
     }
@@ -238,7 +240,7 @@ class Recorder {
   std::int64_t limit_ns_;
   std::int64_t first_capture_ns_ = -1;
   std::uint64_t frames_ = 0;
-  std::array<std::vector<double>, 6> stage_ms_;
+  std::array<std::vector<double>, 7> stage_ms_;
   std::string last_error_;
   std::chrono::steady_clock::time_point last_progress_{};
 };

@@ -20,11 +20,11 @@ CorotationalModel::CorotationalModel(const TetMesh& rest, const Material& materi
   if (!(material.young_modulus_pa > 0.0) || !std::isfinite(material.young_modulus_pa) ||
       !(material.poisson_ratio > -1.0) || !(material.poisson_ratio < 0.5) ||
       !(material.density_kg_m3 > 0.0) || !std::isfinite(material.density_kg_m3)) {
-    throw std::invalid_argument(
-        "co-rotational FEM: need Young's modulus > 0 (got " +
-        std::to_string(material.young_modulus_pa) + " Pa), Poisson ratio in (-1, 0.5) (got " +
-        std::to_string(material.poisson_ratio) + ") and density > 0 (got " +
-        std::to_string(material.density_kg_m3) + " kg/m^3)");
+    throw std::invalid_argument("co-rotational FEM: need Young's modulus > 0 (got " +
+                                std::to_string(material.young_modulus_pa) +
+                                " Pa), Poisson ratio in (-1, 0.5) (got " +
+                                std::to_string(material.poisson_ratio) + ") and density > 0 (got " +
+                                std::to_string(material.density_kg_m3) + " kg/m^3)");
   }
   validate(rest, "co-rotational FEM mesh");
   const auto [lambda, mu] = lame_parameters(material);
@@ -39,13 +39,15 @@ CorotationalModel::CorotationalModel(const TetMesh& rest, const Material& materi
     const Tet& t = tets_[e];
     const Vec3& x0 = rest_[static_cast<std::size_t>(t[0])];
     Mat3 dm;
-    for (int k = 0; k < 3; ++k) dm.col(k) = rest_[static_cast<std::size_t>(t[static_cast<std::size_t>(k) + 1])] - x0;
+    for (int k = 0; k < 3; ++k)
+      dm.col(k) = rest_[static_cast<std::size_t>(t[static_cast<std::size_t>(k) + 1])] - x0;
     const double volume = dm.determinant() / 6.0;
     const Mat3 dm_inv = dm.inverse();
     rest_shape_inverse_[e] = dm_inv;
     // Shape-function gradients: rows of Dm⁻¹ for corners 1..3; corner 0 balances them.
     std::array<Vec3, 4> g;
-    for (int k = 0; k < 3; ++k) g[static_cast<std::size_t>(k) + 1] = dm_inv.row(k).transpose();
+    for (int k = 0; k < 3; ++k)
+      g[static_cast<std::size_t>(k) + 1] = dm_inv.row(k).transpose();
     g[0] = -(g[1] + g[2] + g[3]);
     for (std::size_t i = 0; i < 4; ++i) {
       for (std::size_t j = 0; j < 4; ++j) {
@@ -66,7 +68,8 @@ CorotationalModel::CorotationalModel(const TetMesh& rest, const Material& materi
 }
 
 void CorotationalModel::reset_rotations() {
-  for (auto& r : rotation_) r.setIdentity();
+  for (auto& r : rotation_)
+    r.setIdentity();
 }
 
 double CorotationalModel::update_rotations(std::span<const Vec3> x, int max_iterations,
@@ -76,16 +79,16 @@ double CorotationalModel::update_rotations(std::span<const Vec3> x, int max_iter
     const Tet& t = tets_[e];
     const Vec3& x0 = x[static_cast<std::size_t>(t[0])];
     Mat3 ds;
-    for (int k = 0; k < 3; ++k) ds.col(k) = x[static_cast<std::size_t>(t[static_cast<std::size_t>(k) + 1])] - x0;
+    for (int k = 0; k < 3; ++k)
+      ds.col(k) = x[static_cast<std::size_t>(t[static_cast<std::size_t>(k) + 1])] - x0;
     const Mat3 f = ds * rest_shape_inverse_[e];
     Mat3& r = rotation_[e];
     double w = 0.0;
     for (int it = 0; it < max_iterations; ++it) {
-      const Vec3 omega = (r.col(0).cross(f.col(0)) + r.col(1).cross(f.col(1)) +
-                          r.col(2).cross(f.col(2))) /
-                         (std::abs(r.col(0).dot(f.col(0)) + r.col(1).dot(f.col(1)) +
-                                   r.col(2).dot(f.col(2))) +
-                          1e-9);
+      const Vec3 omega =
+          (r.col(0).cross(f.col(0)) + r.col(1).cross(f.col(1)) + r.col(2).cross(f.col(2))) /
+          (std::abs(r.col(0).dot(f.col(0)) + r.col(1).dot(f.col(1)) + r.col(2).dot(f.col(2))) +
+           1e-9);
       w = omega.norm();
       if (w < tolerance_rad) break;
       r = Eigen::AngleAxisd(w, omega / w).toRotationMatrix() * r;
@@ -109,7 +112,8 @@ void CorotationalModel::add_forces(std::span<const Vec3> x, std::span<Vec3> f) c
     }
     for (std::size_t i = 0; i < 4; ++i) {
       Vec3 sum = Vec3::Zero();
-      for (std::size_t j = 0; j < 4; ++j) sum.noalias() += stiffness_[e][4 * i + j] * u[j];
+      for (std::size_t j = 0; j < 4; ++j)
+        sum.noalias() += stiffness_[e][4 * i + j] * u[j];
       f[static_cast<std::size_t>(t[i])] -= rest_scale_ * (r * sum);
     }
   }
@@ -119,7 +123,8 @@ void CorotationalModel::add_stiffness(BlockSparseMatrix& a, double scale) const 
   for (std::size_t e = 0; e < tets_.size(); ++e) {
     const Mat3& r = rotation_[e];
     for (std::size_t k = 0; k < 16; ++k) {
-      a.block(slots_[e][k]).noalias() += (scale * rest_scale_) * (r * stiffness_[e][k] * r.transpose());
+      a.block(slots_[e][k]).noalias() +=
+          (scale * rest_scale_) * (r * stiffness_[e][k] * r.transpose());
     }
   }
 }

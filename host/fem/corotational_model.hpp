@@ -25,7 +25,7 @@ namespace imp::host::fem {
 
 struct Material {
   double young_modulus_pa = 3000.0;
-  double poisson_ratio = 0.3;        ///< in (−1, 0.5)
+  double poisson_ratio = 0.3;  ///< in (−1, 0.5)
   double density_kg_m3 = 1000.0;
 };
 

@@ -1,5 +1,5 @@
-#include <algorithm>
 #include "host/mesh/object_mesh.hpp"
+#include <algorithm>
 
 #include <cmath>
 #include <numbers>
@@ -38,7 +38,8 @@ TetMesh build_object_mesh(const ObjectMeshConfig& c) {
   TetMesh mesh = load_tet_mesh(c.file, options);
   if (c.fixed_marker < 0) {
     double extent = 0.0;
-    for (const auto& p : mesh.nodes) extent = std::max(extent, p.cwiseAbs().maxCoeff());
+    for (const auto& p : mesh.nodes)
+      extent = std::max(extent, p.cwiseAbs().maxCoeff());
     (void)mark_fixed_on_plane(mesh, Eigen::Vector3d::UnitZ(), 0.0, 1e-6 * extent);
   }
   return mesh;

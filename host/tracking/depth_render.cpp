@@ -37,7 +37,8 @@ void render_depth(const ReducedCamera& camera, std::span<const Eigen::Vector3d> 
     double su[3], sv[3], iz[3];
     bool ok = true;
     for (int c = 0; c < 3; ++c) {
-      const Eigen::Vector3d p = r * nodes[static_cast<std::size_t>(tri[static_cast<std::size_t>(c)])] + t;
+      const Eigen::Vector3d p =
+          r * nodes[static_cast<std::size_t>(tri[static_cast<std::size_t>(c)])] + t;
       if (!(p.z() > near_m)) {
         ok = false;
         break;
@@ -77,8 +78,10 @@ void reduce_observed_depth(const ReducedCamera& camera, int full_width, int full
   std::fill(reduced.begin(), reduced.end(), std::numeric_limits<float>::infinity());
   const int ds = camera.downsample;
   for (int y = 0; y < full_height; ++y) {
-    const std::size_t row = static_cast<std::size_t>(y / ds) * static_cast<std::size_t>(camera.width);
-    const std::uint16_t* line = depth.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(full_width);
+    const std::size_t row =
+        static_cast<std::size_t>(y / ds) * static_cast<std::size_t>(camera.width);
+    const std::uint16_t* line =
+        depth.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(full_width);
     for (int x = 0; x < full_width; ++x) {
       if (line[x] == 0) continue;
       float& cell = reduced[row + static_cast<std::size_t>(x / ds)];

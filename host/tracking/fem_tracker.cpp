@@ -24,8 +24,7 @@ void bind(config::Section& s, FemTrackerConfig& c) {
   s.number("poisson_ratio", c.poisson_ratio, {-0.99, 0.49}, "", "Poisson ratio");
   s.number("density", c.density_kg_m3, {1.0, 1e5}, "kg/m^3", "density (lumped mass)");
   s.number("mass_damping", c.mass_damping_1ps, {0.0, 1e4}, "1/s", "Rayleigh damping alpha");
-  s.number("stiffness_damping", c.stiffness_damping_s, {0.0, 10.0}, "s",
-           "Rayleigh damping beta");
+  s.number("stiffness_damping", c.stiffness_damping_s, {0.0, 10.0}, "s", "Rayleigh damping beta");
   s.number("time_step", c.time_step_s, {1e-4, 1.0}, "s",
            "integration step h (when frame times are not used or implausible)");
   s.boolean("use_capture_times", c.use_capture_times,
@@ -77,19 +76,24 @@ void bind(config::Section& s, FemTrackerConfig& c) {
 
 std::string_view to_string(TrackStatus s) {
   switch (s) {
-    case TrackStatus::kTracked: return "tracked";
-    case TrackStatus::kRegistered: return "registered";
-    case TrackStatus::kNoData: return "no_data";
-    case TrackStatus::kBadInput: return "bad_input";
-    case TrackStatus::kLost: return "lost";
+    case TrackStatus::kTracked:
+      return "tracked";
+    case TrackStatus::kRegistered:
+      return "registered";
+    case TrackStatus::kNoData:
+      return "no_data";
+    case TrackStatus::kBadInput:
+      return "bad_input";
+    case TrackStatus::kLost:
+      return "lost";
   }
   return "unknown";
 }
 
 namespace {
 
-constexpr double kNearM = 0.01;          // z-buffer near plane [m]
-constexpr int kRotationIterations = 3;   // Müller iterations per update (warm-started)
+constexpr double kNearM = 0.01;         // z-buffer near plane [m]
+constexpr int kRotationIterations = 3;  // Müller iterations per update (warm-started)
 constexpr double kRotationTolerance = 1e-7;
 
 void check_config(const FemTrackerConfig& c) {
@@ -104,8 +108,7 @@ void check_config(const FemTrackerConfig& c) {
     bad("min_gate must be in (0, max_correspondence]");
   if (c.iterations < 1 || c.cg_max_iterations < 1) bad("iterations must be >= 1");
   if (c.render_downsample < 1) bad("render_downsample must be >= 1");
-  if (!(c.mass_damping_1ps >= 0.0) || !(c.stiffness_damping_s >= 0.0))
-    bad("damping must be >= 0");
+  if (!(c.mass_damping_1ps >= 0.0) || !(c.stiffness_damping_s >= 0.0)) bad("damping must be >= 0");
   if (c.lost_after_frames < 1) bad("lost_after_frames must be >= 1");
   if (!(c.max_rest_scale >= 1.0)) bad("max_rest_scale must be >= 1");
 }
@@ -133,7 +136,8 @@ bool fit_rigid(std::span<const Vec3> src, std::span<const Vec3> dst, std::span<c
   cs /= sw;
   cd /= sw;
   Mat3 h = Mat3::Zero();
-  for (std::size_t i = 0; i < src.size(); ++i) h += w[i] * (src[i] - cs) * (dst[i] - cd).transpose();
+  for (std::size_t i = 0; i < src.size(); ++i)
+    h += w[i] * (src[i] - cs) * (dst[i] - cd).transpose();
   const Eigen::JacobiSVD<Mat3> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Mat3 d = Mat3::Identity();
   if ((svd.matrixV() * svd.matrixU().transpose()).determinant() < 0.0) d(2, 2) = -1.0;
@@ -249,7 +253,8 @@ struct FemTracker::Impl {
 
   [[nodiscard]] std::size_t free_vertex_count() const {
     std::size_t c = 0;
-    for (int node : surface.vertex_nodes) c += fixed[static_cast<std::size_t>(node)] == 0 ? 1u : 0u;
+    for (int node : surface.vertex_nodes)
+      c += fixed[static_cast<std::size_t>(node)] == 0 ? 1u : 0u;
     return c;
   }
 
@@ -503,8 +508,8 @@ struct FemTracker::Impl {
         scratch.push_back(std::abs(pair_dn[j]));
       }
       // Own robust gate: these normal offsets are tighter than the vertex → cloud distances.
-      const double gate2 = std::clamp(cfg.gate_sigmas * 1.4826 * median(scratch),
-                                      0.5 * cfg.min_gate_m, gate1);
+      const double gate2 =
+          std::clamp(cfg.gate_sigmas * 1.4826 * median(scratch), 0.5 * cfg.min_gate_m, gate1);
       for (std::size_t j = 0; j < pts.size(); ++j) {
         if (pair_vertex[j] < 0) continue;
         if (std::abs(pair_dn[j]) > gate2) {
@@ -549,16 +554,17 @@ struct FemTracker::Impl {
       a.block(a.diagonal_slot(i)) += h * h * kd[i];
     }
     // b = h M v_n + h² (f_el(x) + f_d + (K + K_d) u)
-    for (auto& f : tmp) f.setZero();
+    for (auto& f : tmp)
+      f.setZero();
     model.add_forces(x, tmp);  // f_el(x)
     k_el.multiply(u, rhs);     // K u
     const auto mass = model.lumped_mass_kg();
     for (std::size_t i = 0; i < x.size(); ++i) {
       rhs[i] = h * mass[i] * v[i] + h * h * (tmp[i] + fd[i] + rhs[i] + kd[i] * u[i]);
     }
-    const fem::CgResult r = cg.solve(a, rhs, u, filter,
-                                     {.max_iterations = cfg.cg_max_iterations,
-                                      .relative_tolerance = cfg.cg_tolerance});
+    const fem::CgResult r =
+        cg.solve(a, rhs, u, filter,
+                 {.max_iterations = cfg.cg_max_iterations, .relative_tolerance = cfg.cg_tolerance});
     for (std::size_t i = 0; i < x.size(); ++i) {
       if (!u[i].allFinite()) u[i].setZero();
       x[i] = x_prev[i] + u[i];
@@ -574,7 +580,8 @@ struct FemTracker::Impl {
     const double reach = 3.0 * cfg.max_correspondence_m;
     cloud_grid.build(pts, reach, [](std::size_t) { return true; });
     for (int it = 0; it < cfg.rigid_iterations; ++it) {
-      for (std::size_t i = 0; i < x.size(); ++i) x[i] = pose * (scale * rest.nodes[i]);
+      for (std::size_t i = 0; i < x.size(); ++i)
+        x[i] = pose * (scale * rest.nodes[i]);
       compute_vertex_normals(x, surface, normals);
       compute_visibility(use_observed);
       reg_src.clear();
@@ -632,8 +639,8 @@ struct FemTracker::Impl {
     std::size_t n = 0;
     for (std::size_t s = 0; s < surface.vertex_count(); ++s) {
       if (has_plane[s] == 0) continue;
-      const double r = plane_normal[s].dot(
-          plane_point[s] - x[static_cast<std::size_t>(surface.vertex_nodes[s])]);
+      const double r = plane_normal[s].dot(plane_point[s] -
+                                           x[static_cast<std::size_t>(surface.vertex_nodes[s])]);
       sum += r * r;
       ++n;
     }
@@ -671,8 +678,8 @@ struct FemTracker::Impl {
     const bool use_observed = !depth.empty();
     if (!make_reduced_camera(camera, cfg.render_downsample, cam) ||
         (!cloud.weights.empty() && cloud.weights.size() != cloud.points.size()) ||
-        (use_observed && depth.size() != full_pixels) ||
-        !(camera.depth_unit_m > 0.0) || cam.pixel_count() > (1u << 24)) {
+        (use_observed && depth.size() != full_pixels) || !(camera.depth_unit_m > 0.0) ||
+        cam.pixel_count() > (1u << 24)) {
       out.status = TrackStatus::kBadInput;
       return finish();
     }
@@ -680,8 +687,8 @@ struct FemTracker::Impl {
     coverage.resize(cam.pixel_count());
     observed.resize(cam.pixel_count());
     if (use_observed) {
-      tracking::reduce_observed_depth(cam, camera.intrinsics.width, camera.intrinsics.height,
-                                      depth, camera.depth_unit_m, observed);
+      tracking::reduce_observed_depth(cam, camera.intrinsics.width, camera.intrinsics.height, depth,
+                                      camera.depth_unit_m, observed);
     }
     double h = cfg.time_step_s;
     if (cfg.use_capture_times && has_last_capture) {
@@ -726,7 +733,8 @@ struct FemTracker::Impl {
       out.cg_iterations += newton_step(h);
       out.iterations = 1;
     }
-    for (std::size_t i = 0; i < x.size(); ++i) v[i] = u[i] / h;
+    for (std::size_t i = 0; i < x.size(); ++i)
+      v[i] = u[i] / h;
     out.rest_scale = model.rest_scale();
     write_output();
 
@@ -738,7 +746,8 @@ struct FemTracker::Impl {
       need_registration = true;
       bad_frames = 0;
       // Restart from the rest shape at the last rigid pose when the data comes back.
-      for (std::size_t i = 0; i < v.size(); ++i) v[i].setZero();
+      for (std::size_t i = 0; i < v.size(); ++i)
+        v[i].setZero();
       out.status = TrackStatus::kLost;
     } else if (!have_points || out.visible_count == 0) {
       out.status = TrackStatus::kNoData;
@@ -762,13 +771,29 @@ const TrackedFrame& FemTracker::track(const PointCloud& cloud, const CameraModel
                                       std::span<const std::uint16_t> depth) {
   return impl_->track(cloud, camera, depth);
 }
-void FemTracker::reset(const Eigen::Isometry3d& T_base_mesh) { impl_->reset(T_base_mesh); }
-const SurfaceMesh& FemTracker::surface() const { return impl_->surface; }
-std::span<const Eigen::Vector3d> FemTracker::node_positions() const { return impl_->x; }
-const TrackedFrame& FemTracker::last() const { return impl_->out; }
-const Eigen::Isometry3d& FemTracker::T_base_mesh() const { return impl_->T_base_mesh; }
-const FemTrackerConfig& FemTracker::config() const { return impl_->cfg; }
-std::size_t FemTracker::tet_count() const { return impl_->model.tet_count(); }
-std::size_t FemTracker::node_count() const { return impl_->model.node_count(); }
+void FemTracker::reset(const Eigen::Isometry3d& T_base_mesh) {
+  impl_->reset(T_base_mesh);
+}
+const SurfaceMesh& FemTracker::surface() const {
+  return impl_->surface;
+}
+std::span<const Eigen::Vector3d> FemTracker::node_positions() const {
+  return impl_->x;
+}
+const TrackedFrame& FemTracker::last() const {
+  return impl_->out;
+}
+const Eigen::Isometry3d& FemTracker::T_base_mesh() const {
+  return impl_->T_base_mesh;
+}
+const FemTrackerConfig& FemTracker::config() const {
+  return impl_->cfg;
+}
+std::size_t FemTracker::tet_count() const {
+  return impl_->model.tet_count();
+}
+std::size_t FemTracker::node_count() const {
+  return impl_->model.node_count();
+}
 
 }  // namespace imp::host

@@ -77,13 +77,13 @@ struct FemTrackerConfig {
   bool adapt_rest_scale = true;
   double max_rest_scale = 1.5;
   // Solver.
-  int iterations = 2;              ///< correspondence + Newton updates per frame
-  int cg_max_iterations = 40;      ///< per update
-  double cg_tolerance = 1e-4;      ///< relative residual
+  int iterations = 2;          ///< correspondence + Newton updates per frame
+  int cg_max_iterations = 40;  ///< per update
+  double cg_tolerance = 1e-4;  ///< relative residual
   // Visibility.
-  int render_downsample = 4;             ///< z-buffer resolution = camera resolution / this
+  int render_downsample = 4;                  ///< z-buffer resolution = camera resolution / this
   double self_occlusion_tolerance_m = 0.004;  ///< vertex vs its own z-buffer [m]
-  double occlusion_tolerance_m = 0.01;   ///< observed depth nearer than the vertex by this [m]
+  double occlusion_tolerance_m = 0.01;        ///< observed depth nearer than the vertex by this [m]
   /// Vertices whose normal makes a cosine below this with the view ray get no data term.
   double min_view_cosine = 0.1;
   // Rigid pre-registration and loss.
@@ -91,20 +91,20 @@ struct FemTrackerConfig {
   /// Also fit the rotation in the pre-registration. Off by default: a dome's visible part is
   /// invariant to rotations about its centre, so only the translation is observable.
   bool register_rotation = false;
-  double lost_residual_m = 0.01;     ///< residual RMS above this …
+  double lost_residual_m = 0.01;       ///< residual RMS above this …
   double min_visible_fraction = 0.05;  ///< … or visible fraction below this …
-  int lost_after_frames = 5;         ///< … for this many frames in a row: lost, re-register
+  int lost_after_frames = 5;           ///< … for this many frames in a row: lost, re-register
 };
 
 void bind(config::Section& s, FemTrackerConfig& c);
 
 /// What happened to one frame.
 enum class TrackStatus : std::uint8_t {
-  kTracked = 0,     ///< data-driven update done
-  kRegistered,      ///< rigid pre-registration, then the update
-  kNoData,          ///< empty cloud or nothing visible: prediction and elastic forces only
-  kBadInput,        ///< unusable camera model or cloud arrays: the state was not advanced
-  kLost,            ///< tracking lost this frame; the next frame re-registers
+  kTracked = 0,  ///< data-driven update done
+  kRegistered,   ///< rigid pre-registration, then the update
+  kNoData,       ///< empty cloud or nothing visible: prediction and elastic forces only
+  kBadInput,     ///< unusable camera model or cloud arrays: the state was not advanced
+  kLost,         ///< tracking lost this frame; the next frame re-registers
 };
 [[nodiscard]] std::string_view to_string(TrackStatus s);
 
@@ -116,15 +116,15 @@ struct TrackedFrame {
   std::vector<Eigen::Vector3d> normals;      ///< unit outward vertex normals
   std::vector<std::uint8_t> visible;         ///< 1 = the vertex had a data term this frame
   std::size_t visible_count = 0;
-  double visible_fraction = 0.0;  ///< visible_count / number of surface vertices not fixed
-  double residual_rms_m = 0.0;    ///< RMS of the accepted vertex → cloud distances after update
-  double rest_scale = 1.0;        ///< growth of the rest shape (1 without adapt_rest_scale)
-  int iterations = 0;             ///< data-driven updates done
-  int cg_iterations = 0;          ///< CG iterations summed over the updates
-  double time_s = 0.0;            ///< wall time of track()
-  std::size_t points_used = 0;        ///< finite points with positive weight
-  std::size_t points_invalid = 0;     ///< non-finite or negative-weight points skipped
-  std::size_t correspondences = 0;    ///< accepted, both directions, last update
+  double visible_fraction = 0.0;    ///< visible_count / number of surface vertices not fixed
+  double residual_rms_m = 0.0;      ///< RMS of the accepted vertex → cloud distances after update
+  double rest_scale = 1.0;          ///< growth of the rest shape (1 without adapt_rest_scale)
+  int iterations = 0;               ///< data-driven updates done
+  int cg_iterations = 0;            ///< CG iterations summed over the updates
+  double time_s = 0.0;              ///< wall time of track()
+  std::size_t points_used = 0;      ///< finite points with positive weight
+  std::size_t points_invalid = 0;   ///< non-finite or negative-weight points skipped
+  std::size_t correspondences = 0;  ///< accepted, both directions, last update
   std::size_t outliers_rejected = 0;  ///< gated out, both directions, last update
 };
 

@@ -23,9 +23,11 @@ class HashGrid {
   void build(std::span<const Eigen::Vector3d> points, double cell_m, Include&& include) {
     inv_cell_ = 1.0 / cell_m;
     std::size_t n = 0;
-    for (std::size_t i = 0; i < points.size(); ++i) n += include(i) ? 1u : 0u;
+    for (std::size_t i = 0; i < points.size(); ++i)
+      n += include(i) ? 1u : 0u;
     std::size_t buckets = 64;
-    while (buckets < 2 * n) buckets *= 2;
+    while (buckets < 2 * n)
+      buckets *= 2;
     mask_ = buckets - 1;
     start_.assign(buckets + 1, 0);
     key_.resize(points.size());
@@ -37,7 +39,8 @@ class HashGrid {
       key_[i] = bucket(cell_of(points[i]));
       ++start_[key_[i] + 1];
     }
-    for (std::size_t b = 0; b < buckets; ++b) start_[b + 1] += start_[b];
+    for (std::size_t b = 0; b < buckets; ++b)
+      start_[b + 1] += start_[b];
     entries_.resize(n);
     fill_.assign(start_.begin(), start_.end() - 1);
     for (std::size_t i = 0; i < points.size(); ++i) {
@@ -57,10 +60,12 @@ class HashGrid {
         for (int dz = -1; dz <= 1; ++dz) {
           const std::size_t b = bucket({c.x + dx, c.y + dy, c.z + dz});
           bool repeated = false;
-          for (int s = 0; s < seen_count; ++s) repeated = repeated || seen[s] == b;
+          for (int s = 0; s < seen_count; ++s)
+            repeated = repeated || seen[s] == b;
           if (repeated) continue;
           seen[seen_count++] = b;
-          for (std::size_t e = start_[b]; e < start_[b + 1]; ++e) visit(entries_[e]);
+          for (std::size_t e = start_[b]; e < start_[b + 1]; ++e)
+            visit(entries_[e]);
         }
       }
     }

@@ -22,8 +22,8 @@ TetMesh small_hemisphere() {
 
 /// Prescribes u = A X + c on every surface node and checks that the interior follows exactly.
 void expect_patch_test_passes(const TetMesh& mesh, const char* name) {
-  CorotationalModel model(mesh, {.young_modulus_pa = 1e5, .poisson_ratio = 0.3,
-                                 .density_kg_m3 = 1000.0});
+  CorotationalModel model(mesh,
+                          {.young_modulus_pa = 1e5, .poisson_ratio = 0.3, .density_kg_m3 = 1000.0});
   const SurfaceMesh surface = extract_surface(mesh);
   Mat3 a;
   a << 0.010, -0.004, 0.002,  //
@@ -53,8 +53,8 @@ void expect_patch_test_passes(const TetMesh& mesh, const char* name) {
     worst = std::max(worst, (s.displacement_m[i] - exact).norm());
     scale = std::max(scale, exact.norm());
   }
-  EXPECT_LT(worst / scale, 1e-9) << name << ": worst " << worst << " m of " << scale
-                                 << " m after " << s.cg.iterations << " CG iterations";
+  EXPECT_LT(worst / scale, 1e-9) << name << ": worst " << worst << " m of " << scale << " m after "
+                                 << s.cg.iterations << " CG iterations";
 }
 
 TEST(CorotationalModel, PatchTestUniformStrainIsReproducedOnTheHemisphere) {
@@ -76,7 +76,8 @@ TEST(CorotationalModel, PatchTestUniformStressGivesConsistentTractionsOnATetgenC
   const Vec3 c(1e-3, -2e-3, 5e-4);
   const std::size_t n = mesh.node_count();
   std::vector<Vec3> u(n);
-  for (std::size_t i = 0; i < n; ++i) u[i] = a * mesh.nodes[i] + c;
+  for (std::size_t i = 0; i < n; ++i)
+    u[i] = a * mesh.nodes[i] + c;
   BlockSparseMatrix k = model.pattern();
   k.set_zero();
   model.add_stiffness(k, 1.0);
@@ -91,7 +92,8 @@ TEST(CorotationalModel, PatchTestUniformStressGivesConsistentTractionsOnATetgenC
     const Vec3& x0 = mesh.nodes[static_cast<std::size_t>(t[0])];
     const Vec3 area_normal = 0.5 * (mesh.nodes[static_cast<std::size_t>(t[1])] - x0)
                                        .cross(mesh.nodes[static_cast<std::size_t>(t[2])] - x0);
-    for (int v : t) load[static_cast<std::size_t>(v)] += sigma * area_normal / 3.0;
+    for (int v : t)
+      load[static_cast<std::size_t>(v)] += sigma * area_normal / 3.0;
   }
   double worst = 0.0;
   double scale = 0.0;
@@ -107,13 +109,15 @@ TEST(CorotationalModel, PatchTestUniformStressGivesConsistentTractionsOnATetgenC
 double rigid_motion_force(CorotationalModel& model, const Eigen::AngleAxisd& q, bool corotate) {
   const Vec3 t(0.03, -0.2, 0.1);
   std::vector<Vec3> x(model.node_count());
-  for (std::size_t i = 0; i < x.size(); ++i) x[i] = q * model.rest_positions()[i] + t;
+  for (std::size_t i = 0; i < x.size(); ++i)
+    x[i] = q * model.rest_positions()[i] + t;
   model.reset_rotations();
   if (corotate) (void)model.update_rotations(x, 200, 1e-14);
   std::vector<Vec3> f(model.node_count(), Vec3::Zero());
   model.add_forces(x, f);
   double worst = 0.0;
-  for (const auto& v : f) worst = std::max(worst, v.norm());
+  for (const auto& v : f)
+    worst = std::max(worst, v.norm());
   return worst;
 }
 
@@ -128,7 +132,8 @@ TEST(CorotationalModel, RigidlyRotatedMeshFeelsNoElasticForceAtAnyAngle) {
   std::vector<Vec3> f(model.node_count(), Vec3::Zero());
   model.add_forces(x, f);
   double stretch = 0.0;
-  for (const auto& v : f) stretch = std::max(stretch, v.norm());
+  for (const auto& v : f)
+    stretch = std::max(stretch, v.norm());
   ASSERT_GT(stretch, 1e-3);
   const Vec3 axis = Vec3(1.0, -2.0, 0.5).normalized();
   for (double deg : {5.0, 45.0, 90.0, 135.0, 175.0}) {
@@ -143,17 +148,20 @@ TEST(CorotationalModel, RotationsConvergeFromTheIdentityForLargeAngles) {
   CorotationalModel model(small_hemisphere(), {});
   const Eigen::AngleAxisd q(170.0 * M_PI / 180.0, Vec3(0.0, 0.6, 0.8));
   std::vector<Vec3> x(model.node_count());
-  for (std::size_t i = 0; i < x.size(); ++i) x[i] = q * model.rest_positions()[i];
+  for (std::size_t i = 0; i < x.size(); ++i)
+    x[i] = q * model.rest_positions()[i];
   const double remaining = model.update_rotations(x, 200, 1e-14);
   EXPECT_LT(remaining, 1e-12);
-  for (const Mat3& r : model.rotations()) EXPECT_LT((r - q.toRotationMatrix()).norm(), 1e-10);
+  for (const Mat3& r : model.rotations())
+    EXPECT_LT((r - q.toRotationMatrix()).norm(), 1e-10);
 }
 
 TEST(CorotationalModel, LumpedMassAddsUpToTheMeshMass) {
   const TetMesh mesh = small_hemisphere();
   CorotationalModel model(mesh, {.density_kg_m3 = 1100.0});
   double total = 0.0;
-  for (double m : model.lumped_mass_kg()) total += m;
+  for (double m : model.lumped_mass_kg())
+    total += m;
   EXPECT_NEAR(total, 1100.0 * measure_quality(mesh).total_volume_m3, 1e-12);
 }
 

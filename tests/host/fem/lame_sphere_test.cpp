@@ -14,11 +14,11 @@
 namespace imp::host::fem {
 namespace {
 
-constexpr double kA = 0.05;     // inner radius [m]
-constexpr double kB = 0.10;     // outer radius [m]
-constexpr double kE = 1.0e4;    // [Pa]
+constexpr double kA = 0.05;   // inner radius [m]
+constexpr double kB = 0.10;   // outer radius [m]
+constexpr double kE = 1.0e4;  // [Pa]
 constexpr double kNu = 0.3;
-constexpr double kP = 100.0;    // internal pressure [Pa]
+constexpr double kP = 100.0;  // internal pressure [Pa]
 
 double lame_radial_displacement(double r) {
   return kP * kA * kA * kA / (kE * (kB * kB * kB - kA * kA * kA)) *
@@ -60,7 +60,8 @@ LameResult solve_octant(int surface_divisions, int radial_layers) {
       continue;
     }
     const Vec3 area_normal = 0.5 * (x1 - x0).cross(x2 - x0);  // outward of the solid: inward
-    for (int v : t) problem.force_n[static_cast<std::size_t>(v)] -= kP * area_normal / 3.0;
+    for (int v : t)
+      problem.force_n[static_cast<std::size_t>(v)] -= kP * area_normal / 3.0;
   }
   const StaticSolution s =
       solve_linear_static(model, problem, {.max_iterations = 20000, .relative_tolerance = 1e-12});

@@ -33,7 +33,8 @@ TEST(ObjectMesh, LoadsAFileAndFixesTheBasePlaneWithoutAMarker) {
   ObjectMeshConfig built;
   built.edge_length_m = 0.035;
   TetMesh m = build_object_mesh(built);
-  const auto dir = std::filesystem::temp_directory_path() / ("imp_object_mesh_test_" + std::to_string(::getpid()));
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("imp_object_mesh_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string base = (dir / "dome").string();
   m.fixed.assign(m.node_count(), 0);  // saved without flags: marker 0 everywhere
@@ -66,9 +67,9 @@ TEST(ObjectMesh, PoseAppliesPositionAndRollPitchYaw) {
 
 TEST(ObjectMesh, ConfigReportsOutOfRangeValues) {
   ObjectMeshConfig c;
-  EXPECT_THROW(config::load_string("radius = -0.1\n", "o.toml",
-                                   [&](config::Section& s) { bind(s, c); }),
-               config::ConfigError);
+  EXPECT_THROW(
+      config::load_string("radius = -0.1\n", "o.toml", [&](config::Section& s) { bind(s, c); }),
+      config::ConfigError);
   config::load_string("radius = 0.12\nposition = [0.0, 0.0, 0.1]\n", "o.toml",
                       [&](config::Section& s) { bind(s, c); });
   EXPECT_EQ(c.radius_m, 0.12);

@@ -35,7 +35,10 @@ TEST(DepthRender, TiltedPlaneDepthIsExactAtPixelCentres) {
   ReducedCamera cam;
   ASSERT_TRUE(make_reduced_camera(test_camera(), 2, cam));
   // Plane z = 0.5 + 0.2 x, a big quad covering the view.
-  const auto z_of = [](double x, double y) { (void)y; return 0.5 + 0.2 * x; };
+  const auto z_of = [](double x, double y) {
+    (void)y;
+    return 0.5 + 0.2 * x;
+  };
   std::vector<Eigen::Vector3d> nodes;
   for (double y : {-1.0, 1.0}) {
     for (double x : {-1.0, 1.0}) {
@@ -45,7 +48,8 @@ TEST(DepthRender, TiltedPlaneDepthIsExactAtPixelCentres) {
     }
   }
   // Re-project the corners exactly onto the plane z = 0.5 + 0.2 x.
-  for (auto& p : nodes) p.z() = z_of(p.x(), p.y());
+  for (auto& p : nodes)
+    p.z() = z_of(p.x(), p.y());
   const std::vector<std::array<int, 3>> tris{{0, 1, 3}, {0, 3, 2}};
   std::vector<float> zbuf(cam.pixel_count());
   render_depth(cam, nodes, tris, 0.01, zbuf);
@@ -68,9 +72,9 @@ TEST(DepthRender, TiltedPlaneDepthIsExactAtPixelCentres) {
 TEST(DepthRender, NearerTriangleWinsAndTrianglesBehindTheCameraAreSkipped) {
   ReducedCamera cam;
   ASSERT_TRUE(make_reduced_camera(test_camera(), 1, cam));
-  const std::vector<Eigen::Vector3d> nodes{{-1, -1, 2}, {1, -1, 2}, {0, 1, 2},          // far
+  const std::vector<Eigen::Vector3d> nodes{{-1, -1, 2},     {1, -1, 2},     {0, 1, 2},    // far
                                            {-0.1, -0.1, 1}, {0.1, -0.1, 1}, {0, 0.1, 1},  // near
-                                           {-1, -1, -1}, {1, -1, -1}, {0, 1, -1}};      // behind
+                                           {-1, -1, -1},    {1, -1, -1},    {0, 1, -1}};  // behind
   const std::vector<std::array<int, 3>> tris{{0, 1, 2}, {3, 4, 5}, {6, 7, 8}};
   std::vector<float> zbuf(cam.pixel_count());
   render_depth(cam, nodes, tris, 0.01, zbuf);
@@ -86,8 +90,8 @@ TEST(DepthRender, ObservedDepthReducesToTheNearestValidSample) {
   std::vector<std::uint16_t> depth(64 * 48, 0);
   depth[0] = 900;
   depth[1] = 700;
-  depth[64 * 3 + 3] = 800;  // same 4×4 block
-  depth[64 * 4 + 4] = 1200; // block (1, 1)
+  depth[64 * 3 + 3] = 800;   // same 4×4 block
+  depth[64 * 4 + 4] = 1200;  // block (1, 1)
   std::vector<float> reduced(cam.pixel_count());
   reduce_observed_depth(cam, 64, 48, depth, 0.001, reduced);
   EXPECT_FLOAT_EQ(reduced[0], 0.7f);

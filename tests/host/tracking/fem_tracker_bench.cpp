@@ -47,7 +47,8 @@ const std::vector<PointCloud>& clouds() {
   static const std::vector<PointCloud> c = [] {
     std::vector<PointCloud> out;
     std::mt19937 rng(1);
-    for (int k = 0; k < kFrames; ++k) out.push_back(make_frame(scene(), k / 30.0, false, rng).cloud);
+    for (int k = 0; k < kFrames; ++k)
+      out.push_back(make_frame(scene(), k / 30.0, false, rng).cloud);
     return out;
   }();
   return c;
@@ -85,7 +86,8 @@ void BM_TrackFrame(benchmark::State& state) {
   FemTracker tracker(mesh, pose, FemTrackerConfig{});
   const CameraModel camera = scene().camera();
   // Warm up: registration and the first frames.
-  for (std::size_t s = 0; s < 5; ++s) (void)tracker.track(clouds()[ping_pong(s)], camera);
+  for (std::size_t s = 0; s < 5; ++s)
+    (void)tracker.track(clouds()[ping_pong(s)], camera);
   Row& row = rows()[layers];
   row.tets = mesh.tet_count();
   std::size_t step = 5;
@@ -112,7 +114,8 @@ void BM_BareFemPass(benchmark::State& state) {
   fem::CorotationalModel model(mesh, {});
   fem::BlockSparseMatrix k = model.pattern();
   std::vector<fem::Vec3> x(mesh.nodes), y(mesh.node_count());
-  for (auto& p : x) p *= 1.05;
+  for (auto& p : x)
+    p *= 1.05;
   Row& row = rows()[layers];
   for (auto _ : state) {
     const double t0 = thread_cpu_ms();

@@ -17,7 +17,8 @@ TEST(FemTrackerFixedMemory, TrackingFramesAllocateNothingOnceWarm) {
   const testing::BalloonScene scene;
   std::mt19937 rng(2);
   std::vector<testing::SyntheticFrame> frames;
-  for (int k = 0; k < 12; ++k) frames.push_back(make_frame(scene, k / 30.0, true, rng));
+  for (int k = 0; k < 12; ++k)
+    frames.push_back(make_frame(scene, k / 30.0, true, rng));
   HemisphereSpec spec;
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.translation() = scene.centre_m;
@@ -29,9 +30,11 @@ TEST(FemTrackerFixedMemory, TrackingFramesAllocateNothingOnceWarm) {
     c.capture_time_ns = (t_ns += 33'333'333);
     return c;
   };
-  for (const auto& f : frames) (void)tracker.track(run(f), camera, f.depth);  // warm-up
+  for (const auto& f : frames)
+    (void)tracker.track(run(f), camera, f.depth);  // warm-up
   std::vector<PointCloud> clouds;
-  for (auto it = frames.rbegin(); it != frames.rend(); ++it) clouds.push_back(run(*it));
+  for (auto it = frames.rbegin(); it != frames.rend(); ++it)
+    clouds.push_back(run(*it));
   std::size_t k = 0;
   imp::test::GuardCounts counts;
   {

@@ -5,8 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <random>
 #include <string>
@@ -34,7 +34,7 @@ Eigen::Isometry3d pose_at(const Eigen::Vector3d& p) {
 }
 
 struct SequenceStats {
-  double worst_visible_rms_m = 0.0;   ///< per frame RMS over visible vertices, worst frame
+  double worst_visible_rms_m = 0.0;  ///< per frame RMS over visible vertices, worst frame
   double worst_visible_max_m = 0.0;
   double worst_occluded_max_m = 0.0;
   double worst_occluded_roughness_m = 0.0;  ///< |e_i − mean of neighbours' e|, occluded vertices
@@ -48,8 +48,7 @@ struct SequenceStats {
 };
 
 SequenceStats run_sequence(const BalloonScene& scene, const FemTrackerConfig& cfg, int frames,
-                           int settle_frames, bool with_depth,
-                           double patch_angle_rad = 0.8) {
+                           int settle_frames, bool with_depth, double patch_angle_rad = 0.8) {
   const TetMesh mesh = balloon_mesh();
   FemTracker tracker(mesh, pose_at(scene.centre_m), cfg);
   const SurfaceMesh& surface = tracker.surface();
@@ -57,8 +56,11 @@ SequenceStats run_sequence(const BalloonScene& scene, const FemTrackerConfig& cf
   std::vector<std::vector<int>> nbr(surface.vertex_count());
   for (const auto& t : surface.triangles) {
     for (int a = 0; a < 3; ++a) {
-      const int i = surface.node_to_vertex[static_cast<std::size_t>(t[static_cast<std::size_t>(a)])];
-      const int j = surface.node_to_vertex[static_cast<std::size_t>(t[static_cast<std::size_t>((a + 1) % 3)])];
+      const int i =
+          surface.node_to_vertex[static_cast<std::size_t>(t[static_cast<std::size_t>(a)])];
+      const int j =
+          surface
+              .node_to_vertex[static_cast<std::size_t>(t[static_cast<std::size_t>((a + 1) % 3)])];
       nbr[static_cast<std::size_t>(i)].push_back(j);
       nbr[static_cast<std::size_t>(j)].push_back(i);
     }
@@ -76,9 +78,11 @@ SequenceStats run_sequence(const BalloonScene& scene, const FemTrackerConfig& cf
       if (mesh.fixed[i] == 0) continue;
       st.worst_base_motion_m = std::max(
           st.worst_base_motion_m,
-          (tracker.node_positions()[i] - tracker.T_base_mesh() * (out.rest_scale * mesh.nodes[i])).norm());
+          (tracker.node_positions()[i] - tracker.T_base_mesh() * (out.rest_scale * mesh.nodes[i]))
+              .norm());
     }
-    if (k == 0) st.registration_error_m = (tracker.T_base_mesh().translation() - scene.centre_m).norm();
+    if (k == 0)
+      st.registration_error_m = (tracker.T_base_mesh().translation() - scene.centre_m).norm();
     if (k < settle_frames) continue;
     ++st.frames_checked;
     if (out.status != TrackStatus::kTracked) ++st.bad_status;
@@ -99,44 +103,62 @@ SequenceStats run_sequence(const BalloonScene& scene, const FemTrackerConfig& cf
         ++nv;
         st.worst_visible_max_m = std::max(st.worst_visible_max_m, std::abs(err[s]));
         if (std::getenv("IMP_TRACK_DEBUG") != nullptr && std::abs(err[s]) > 1e-3) {
-          const Eigen::Vector3d to_cam = (camera.T_base_camera.translation() - out.positions_m[s]).normalized();
-          std::printf("  bad visible vertex %zu err %.2f mm dir (%.2f %.2f %.2f) normal.view %.2f\n", s, 1e3 * err[s], dir.x(), dir.y(), dir.z(), out.normals[s].dot(to_cam));
+          const Eigen::Vector3d to_cam =
+              (camera.T_base_camera.translation() - out.positions_m[s]).normalized();
+          std::printf(
+              "  bad visible vertex %zu err %.2f mm dir (%.2f %.2f %.2f) normal.view %.2f\n", s,
+              1e3 * err[s], dir.x(), dir.y(), dir.z(), out.normals[s].dot(to_cam));
         }
       } else {
         ++nocc;
         if (std::getenv("IMP_TRACK_DEBUG") != nullptr && std::abs(err[s]) > 3e-3) {
-          const Eigen::Vector3d to_cam = (camera.T_base_camera.translation() - out.positions_m[s]).normalized();
-          std::printf("  bad occluded vertex %zu err %.2f mm dir (%.2f %.2f %.2f) normal.view %.2f\n", s, 1e3 * err[s], dir.x(), dir.y(), dir.z(), out.normals[s].dot(to_cam));
+          const Eigen::Vector3d to_cam =
+              (camera.T_base_camera.translation() - out.positions_m[s]).normalized();
+          std::printf(
+              "  bad occluded vertex %zu err %.2f mm dir (%.2f %.2f %.2f) normal.view %.2f\n", s,
+              1e3 * err[s], dir.x(), dir.y(), dir.z(), out.normals[s].dot(to_cam));
         }
         st.worst_occluded_max_m = std::max(st.worst_occluded_max_m, std::abs(err[s]));
         double mean = 0.0;
-        for (int j : nbr[s]) mean += err[static_cast<std::size_t>(j)];
+        for (int j : nbr[s])
+          mean += err[static_cast<std::size_t>(j)];
         mean /= static_cast<double>(std::max<std::size_t>(1, nbr[s].size()));
-        st.worst_occluded_roughness_m = std::max(st.worst_occluded_roughness_m, std::abs(err[s] - mean));
+        st.worst_occluded_roughness_m =
+            std::max(st.worst_occluded_roughness_m, std::abs(err[s] - mean));
       }
     }
     st.mean_occluded_fraction += static_cast<double>(nocc) / static_cast<double>(nfree);
     if (std::getenv("IMP_TRACK_DEBUG") != nullptr) {
       double mean = 0.0;
-      for (std::size_t q = 0; q < surface.vertex_count(); ++q) if (out.visible[q]) mean += err[q];
-      std::printf("occ=%.2f nfree=%zu t=%.3f R=%.4f vis=%zu rms=%.3f mean=%.3f resid=%.3f it=%d cg=%d corr=%zu out=%zu s=%.5f T=%.3fms\n", f.occluded_fraction, nfree, t, f.radius_m, nv,
-                  1e3 * std::sqrt(sum2 / static_cast<double>(std::max<std::size_t>(nv, 1))), 1e3 * mean / static_cast<double>(std::max<std::size_t>(nv, 1)),
-                  1e3 * out.residual_rms_m, out.iterations, out.cg_iterations, out.correspondences, out.outliers_rejected, out.rest_scale, 1e3 * out.time_s);
+      for (std::size_t q = 0; q < surface.vertex_count(); ++q)
+        if (out.visible[q]) mean += err[q];
+      std::printf(
+          "occ=%.2f nfree=%zu t=%.3f R=%.4f vis=%zu rms=%.3f mean=%.3f resid=%.3f it=%d cg=%d "
+          "corr=%zu out=%zu s=%.5f T=%.3fms\n",
+          f.occluded_fraction, nfree, t, f.radius_m, nv,
+          1e3 * std::sqrt(sum2 / static_cast<double>(std::max<std::size_t>(nv, 1))),
+          1e3 * mean / static_cast<double>(std::max<std::size_t>(nv, 1)), 1e3 * out.residual_rms_m,
+          out.iterations, out.cg_iterations, out.correspondences, out.outliers_rejected,
+          out.rest_scale, 1e3 * out.time_s);
     }
-    if (nv > 0) st.worst_visible_rms_m = std::max(st.worst_visible_rms_m, std::sqrt(sum2 / static_cast<double>(nv)));
+    if (nv > 0)
+      st.worst_visible_rms_m =
+          std::max(st.worst_visible_rms_m, std::sqrt(sum2 / static_cast<double>(nv)));
   }
   st.mean_occluded_fraction /= static_cast<double>(std::max<std::size_t>(1, st.frames_checked));
   return st;
 }
 
 void print(const char* name, const SequenceStats& s) {
-  std::printf("%s: %zu frames, visible RMS ≤ %.3f mm, visible max %.3f mm, occluded max %.3f mm, "
-              "occluded roughness %.3f mm, occluded %.0f %% of the vertices, residual ≤ %.3f mm, "
-              "base moved %.2g m, registration off by %.3f mm, %zu outliers rejected, %zu frames not 'tracked'\n",
-              name, s.frames_checked, 1e3 * s.worst_visible_rms_m, 1e3 * s.worst_visible_max_m,
-              1e3 * s.worst_occluded_max_m, 1e3 * s.worst_occluded_roughness_m,
-              100.0 * s.mean_occluded_fraction, 1e3 * s.worst_residual_m, s.worst_base_motion_m,
-              1e3 * s.registration_error_m, s.outliers_rejected, s.bad_status);
+  std::printf(
+      "%s: %zu frames, visible RMS ≤ %.3f mm, visible max %.3f mm, occluded max %.3f mm, "
+      "occluded roughness %.3f mm, occluded %.0f %% of the vertices, residual ≤ %.3f mm, "
+      "base moved %.2g m, registration off by %.3f mm, %zu outliers rejected, %zu frames not "
+      "'tracked'\n",
+      name, s.frames_checked, 1e3 * s.worst_visible_rms_m, 1e3 * s.worst_visible_max_m,
+      1e3 * s.worst_occluded_max_m, 1e3 * s.worst_occluded_roughness_m,
+      100.0 * s.mean_occluded_fraction, 1e3 * s.worst_residual_m, s.worst_base_motion_m,
+      1e3 * s.registration_error_m, s.outliers_rejected, s.bad_status);
 }
 
 TEST(FemTracker, FollowsAnInflatingHemisphereUnderOcclusion) {
@@ -221,7 +243,8 @@ TEST(FemTracker, RotationalPreRegistrationKeepsTheDomeOnTheData) {
   scene.r_max_m = scene.r_min_m;
   scene.occluder = false;
   Eigen::Isometry3d guess = pose_at(scene.centre_m + Eigen::Vector3d(0.004, 0.003, -0.003));
-  guess.linear() = Eigen::AngleAxisd(0.05, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
+  guess.linear() =
+      Eigen::AngleAxisd(0.05, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
   FemTrackerConfig cfg;
   cfg.register_rotation = true;
   FemTracker tracker(balloon_mesh(), guess, cfg);
@@ -237,7 +260,8 @@ class FemTrackerInput : public ::testing::Test {
  protected:
   void SetUp() override {
     scene_.occluder = false;
-    for (int k = 0; k < 3; ++k) (void)tracker_.track(frame(k).cloud, scene_.camera());
+    for (int k = 0; k < 3; ++k)
+      (void)tracker_.track(frame(k).cloud, scene_.camera());
     ASSERT_EQ(tracker_.last().status, TrackStatus::kTracked);
     before_.assign(tracker_.node_positions().begin(), tracker_.node_positions().end());
   }
@@ -318,7 +342,8 @@ TEST_F(FemTrackerInput, LosesTheTrackOnForeignDataAndReRegistersWhenTheObjectRet
   TrackStatus last = TrackStatus::kTracked;
   for (int k = 0; k < frames_to_lose; ++k) {
     PointCloud elsewhere = frame(3 + k).cloud;
-    for (auto& p : elsewhere.points) p += Eigen::Vector3f(0.0f, 0.0f, 0.3f);  // 30 cm away
+    for (auto& p : elsewhere.points)
+      p += Eigen::Vector3f(0.0f, 0.0f, 0.3f);  // 30 cm away
     last = tracker_.track(elsewhere, scene_.camera()).status;
   }
   EXPECT_EQ(last, TrackStatus::kLost);

@@ -11,8 +11,8 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 /// Ray o + s d (|d| = 1) against the upper hemisphere (z ≥ centre z) of radius r.
-double hit_hemisphere(const Eigen::Vector3d& o, const Eigen::Vector3d& d,
-                      const Eigen::Vector3d& c, double r) {
+double hit_hemisphere(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& c,
+                      double r) {
   const Eigen::Vector3d oc = o - c;
   const double b = oc.dot(d);
   const double disc = b * b - (oc.squaredNorm() - r * r);
@@ -57,7 +57,7 @@ CameraModel BalloonScene::camera() const {
   const Eigen::Vector3d target = centre_m + Eigen::Vector3d(0.0, 0.0, 0.04);
   const Eigen::Vector3d z = (target - eye_m).normalized();
   const Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();  // image right
-  const Eigen::Vector3d y = z.cross(x);                                     // image down
+  const Eigen::Vector3d y = z.cross(x);                                      // image down
   cam.T_base_camera.linear().col(0) = x;
   cam.T_base_camera.linear().col(1) = y;
   cam.T_base_camera.linear().col(2) = z;

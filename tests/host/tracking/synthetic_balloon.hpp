@@ -21,16 +21,16 @@ struct BalloonScene {
   double frequency_hz = 0.5;
   /// Camera: at `eye`, looking at the centre + (0, 0, 0.04).
   Eigen::Vector3d eye_m{0.26, -0.42, 0.50};
-  int stride_px = 3;               ///< cloud: one ray every stride pixels in u and v
-  double depth_noise_m = 0.0005;   ///< σ along the ray
+  int stride_px = 3;              ///< cloud: one ray every stride pixels in u and v
+  double depth_noise_m = 0.0005;  ///< σ along the ray
   bool occluder = true;
   /// Occluder: an infinite cylinder of this radius whose axis passes through `occluder_point`
   /// along `occluder_axis` (between the camera and the balloon).
   double occluder_radius_m = 0.02;
   Eigen::Vector3d occluder_point_m{0.27, -0.08, 0.20};
   Eigen::Vector3d occluder_axis{0.3, 0.2, 1.0};
-  double outlier_fraction = 0.0;   ///< extra points, 1–4 cm in front of the surface or scattered
-  int contour_px = 3;              ///< weights ramp from 0.2 to 1 over this many cloud rows/cols
+  double outlier_fraction = 0.0;  ///< extra points, 1–4 cm in front of the surface or scattered
+  int contour_px = 3;             ///< weights ramp from 0.2 to 1 over this many cloud rows/cols
 
   [[nodiscard]] double radius(double t_s) const;
   [[nodiscard]] CameraModel camera() const;

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -142,10 +143,10 @@ int run_sim(int argc, char** argv) {
       const auto& g = scenario.physics.gravity_m_s2;
       hold = std::make_unique<sim::GravityCompensation>(sim::resolved_urdf_path(scenario.robot),
                                                         Eigen::Vector3d(g[0], g[1], g[2]));
-      simulation.set_torque_source([&hold](const sim::World& w, std::span<double> tau) {
-        std::vector<double> gq(tau.size());
-        hold->torques(w.joint_positions(), gq);
-        for (std::size_t j = 0; j < tau.size(); ++j) tau[j] += gq[j];
+      auto gq = std::make_shared<std::vector<double>>(simulation.world().joint_count());
+      simulation.set_torque_source([&hold, gq](const sim::World& w, std::span<double> tau) {
+        hold->torques(w.joint_positions(), *gq);
+        for (std::size_t j = 0; j < tau.size(); ++j) tau[j] += (*gq)[j];
       });
     }
     const double seconds = rt.seconds < 0.0 ? scenario.run.duration_s : rt.seconds;

@@ -54,6 +54,14 @@ std::string make_temp_dir() {
   return d;
 }
 
+/// Pads to `width` display columns (UTF-8: continuation bytes take no column).
+std::string pad(const std::string& s, std::size_t width, bool right) {
+  std::size_t cols = 0;
+  for (unsigned char c : s) cols += (c & 0xC0) != 0x80 ? 1 : 0;
+  const std::string fill(cols < width ? width - cols : 0, ' ');
+  return right ? fill + s : s + fill;
+}
+
 }  // namespace
 
 std::string format_duration_ns(double ns) {
@@ -278,14 +286,10 @@ std::string format_bench_table(const BenchRun& run) {
   for (const BenchResult& r : run.results) {
     w = std::max(w, r.executable.size() + 2 + r.name.size());
   }
-  std::string out;
-  char buf[1024];
-  std::snprintf(buf, sizeof buf, "%-*s  %12s  %12s  %9s  %s\n", static_cast<int>(w), "benchmark",
-                "median", "baseline", "ratio", "counters");
-  out += buf;
-  out += std::string(w + 2 + 12 + 2 + 12 + 2 + 9 + 2 + 8, '-') + "\n";
+  std::string out = pad("benchmark", w, false) + "  " + pad("median", 12, true) + "  " +
+                    pad("baseline", 12, true) + "  " + pad("ratio", 10, true) + "  counters\n";
+  out += std::string(w + 2 + 12 + 2 + 12 + 2 + 10 + 10, '-') + "\n";
   for (const BenchResult& r : run.results) {
-    const std::string name = r.executable + ": " + r.name;
     std::string counters;
     for (const auto& [k, v] : r.counters) {
       char c[96];
@@ -298,11 +302,10 @@ std::string format_bench_table(const BenchRun& run) {
       std::snprintf(c, sizeof c, "%.3g×", *q);
       ratio = c;
     }
-    std::snprintf(buf, sizeof buf, "%-*s  %12s  %12s  %9s  %s\n", static_cast<int>(w),
-                  name.c_str(), format_duration_ns(r.median_ns).c_str(),
-                  r.baseline_ns ? format_duration_ns(*r.baseline_ns).c_str() : "—", ratio.c_str(),
-                  counters.c_str());
-    out += buf;
+    out += pad(r.executable + ": " + r.name, w, false) + "  " +
+           pad(format_duration_ns(r.median_ns), 12, true) + "  " +
+           pad(r.baseline_ns ? format_duration_ns(*r.baseline_ns) : "—", 12, true) + "  " +
+           pad(ratio, 10, true) + "  " + counters + "\n";
   }
   if (run.results.empty()) out += "(no benchmark ran)\n";
   for (const std::string& p : run.problems) out += "problem: " + p + "\n";

@@ -389,7 +389,9 @@ LatencyRun run_latency(const LatencyOptions& options) {
     } else {
       const std::string png = work + "/latency_histogram.png";
       const int rc = report::run_script(py, report::script_path("plot_latency.py"),
-                                        {"--csv", csv, "--out", png, "--label", run.loop.label},
+                                        {"--csv", csv, "--out", png, "--label",
+                                         options.loop == LoopKind::kTarget ? "target loop"
+                                                                           : "reference loop"},
                                         work + "/plots.log");
       if (rc == 0) {
         run.files.push_back(png);

@@ -3,6 +3,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -67,7 +68,9 @@ LoopResult run_target_loop(const LatencyOptions& options, const std::string& urd
 
   control::ControllerConfig config;
   config.rate_hz = 1e6 / static_cast<double>(options.period_us);
-  control::Controller controller(config, model, joints);
+  // The controller holds its snapshot and topology slots inline (megabytes): on the heap.
+  auto controller_ptr = std::make_unique<control::Controller>(config, model, joints);
+  control::Controller& controller = *controller_ptr;
 
   // The actuators' side: answers every frame within ~0.2 ms, joints held at zero.
   std::atomic<bool> stop_service{false};

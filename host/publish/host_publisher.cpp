@@ -34,8 +34,8 @@ void to_sample(const control::Task& task, std::uint64_t task_id, const TaskLimit
   out.space = task.space == geo::Space::kScs ? 0 : 1;
   out.tangent_group = task.group == geo::TangentGroup::kAxisAligned ? 0 : 1;
   out.loop = task.path.loop;
-  const std::uint32_t n = std::min<std::uint32_t>(task.path.segment_count,
-                                                  static_cast<std::uint32_t>(proto::kMaxPathSegments));
+  const std::uint32_t n = std::min<std::uint32_t>(
+      task.path.segment_count, static_cast<std::uint32_t>(proto::kMaxPathSegments));
   out.segments._length = n;
   for (std::uint32_t i = 0; i < n; ++i) {
     const paths::Segment& s = task.path.segments[i];
@@ -58,8 +58,9 @@ void to_sample(const control::Task& task, std::uint64_t task_id, const TaskLimit
   out.offset_min_m = task.offset.min_m;
   out.offset_max_m = task.offset.max_m;
   out.spin_rad = task.spin_rad;
-  const auto put = [](const Eigen::Vector3d& v, double (&dst)[3]) {
-    for (int k = 0; k < 3; ++k) dst[k] = v[k];
+  const auto put = [](const Eigen::Vector3d& v, double(&dst)[3]) {
+    for (int k = 0; k < 3; ++k)
+      dst[k] = v[k];
   };
   put(task.gains.k_translation_n_per_m, out.k_translation_n_per_m);
   put(task.gains.k_rotation_nm_per_rad, out.k_rotation_nm_per_rad);
@@ -109,8 +110,7 @@ struct HostPublisher::Impl {
   std::unique_ptr<auth::HmacSha256> mac;
 };
 
-HostPublisher::HostPublisher(PublisherConfig config)
-    : impl_(std::make_unique<Impl>(config)) {}
+HostPublisher::HostPublisher(PublisherConfig config) : impl_(std::make_unique<Impl>(config)) {}
 
 HostPublisher::~HostPublisher() = default;
 

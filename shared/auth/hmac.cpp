@@ -25,13 +25,17 @@ int hex_value(char c) {
   return -1;
 }
 
-bool is_space(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
+bool is_space(char c) {
+  return c == ' ' || c == '\t' || c == '\n' || c == '\r';
+}
 
 }  // namespace
 
 std::optional<Key> parse_key_hex(std::string_view text, std::string* error) {
-  while (!text.empty() && is_space(text.front())) text.remove_prefix(1);
-  while (!text.empty() && is_space(text.back())) text.remove_suffix(1);
+  while (!text.empty() && is_space(text.front()))
+    text.remove_prefix(1);
+  while (!text.empty() && is_space(text.back()))
+    text.remove_suffix(1);
   const auto set = [&](const std::string& e) {
     if (error != nullptr) *error = e;
     return std::nullopt;
@@ -57,15 +61,17 @@ std::optional<Key> load_key_file(const std::string& path, std::string* error) {
     if (error != nullptr) *error = "key file " + path + ": " + e;
     return std::nullopt;
   };
-  struct stat st{};
-  if (stat(path.c_str(), &st) != 0) return set("cannot be read (" + std::string(strerror(errno)) + ")");
+  struct stat st {};
+  if (stat(path.c_str(), &st) != 0)
+    return set("cannot be read (" + std::string(strerror(errno)) + ")");
   if (!S_ISREG(st.st_mode)) return set("is not a regular file");
   if ((st.st_mode & 077) != 0) {
-    return set("is accessible by group or others (mode " +
-               std::to_string((st.st_mode >> 6) & 7) + std::to_string((st.st_mode >> 3) & 7) +
-               std::to_string(st.st_mode & 7) + "); run chmod 600");
+    return set("is accessible by group or others (mode " + std::to_string((st.st_mode >> 6) & 7) +
+               std::to_string((st.st_mode >> 3) & 7) + std::to_string(st.st_mode & 7) +
+               "); run chmod 600");
   }
-  if (st.st_size > 1024) return set("is too large for a key (" + std::to_string(st.st_size) + " bytes)");
+  if (st.st_size > 1024)
+    return set("is too large for a key (" + std::to_string(st.st_size) + " bytes)");
   std::ifstream in(path, std::ios::binary);
   if (!in) return set("cannot be opened");
   std::stringstream ss;
@@ -120,22 +126,29 @@ void HmacSha256::update_u16(std::uint16_t v) {
 }
 void HmacSha256::update_u32(std::uint32_t v) {
   std::uint8_t b[4];
-  for (int i = 0; i < 4; ++i) b[i] = static_cast<std::uint8_t>(v >> (8 * i));
+  for (int i = 0; i < 4; ++i)
+    b[i] = static_cast<std::uint8_t>(v >> (8 * i));
   update(b);
 }
 void HmacSha256::update_u64(std::uint64_t v) {
   std::uint8_t b[8];
-  for (int i = 0; i < 8; ++i) b[i] = static_cast<std::uint8_t>(v >> (8 * i));
+  for (int i = 0; i < 8; ++i)
+    b[i] = static_cast<std::uint8_t>(v >> (8 * i));
   update(b);
 }
-void HmacSha256::update_f32(float v) { update_u32(std::bit_cast<std::uint32_t>(v)); }
-void HmacSha256::update_f64(double v) { update_u64(std::bit_cast<std::uint64_t>(v)); }
+void HmacSha256::update_f32(float v) {
+  update_u32(std::bit_cast<std::uint32_t>(v));
+}
+void HmacSha256::update_f64(double v) {
+  update_u64(std::bit_cast<std::uint64_t>(v));
+}
 void HmacSha256::update_f64s(std::span<const double> v) {
   if constexpr (std::endian::native == std::endian::little) {
     update(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(v.data()),
                                          v.size_bytes()));
   } else {
-    for (double d : v) update_f64(d);
+    for (double d : v)
+      update_f64(d);
   }
 }
 

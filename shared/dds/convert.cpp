@@ -40,7 +40,8 @@ void to_sample(const geo::PatchTopology& t, proto::dds::MeshTopology& out) {
   out.triangles._length = 3 * t.triangle_count;
   out.principal_tangent_scs._length = 2 * t.triangle_count;
   for (std::uint32_t i = 0; i < t.triangle_count; ++i) {
-    for (int k = 0; k < 3; ++k) out.triangles._buffer[3 * i + k] = t.triangles[i][k];
+    for (std::uint32_t k = 0; k < 3; ++k)
+      out.triangles._buffer[3 * i + k] = t.triangles[i][k];
     out.principal_tangent_scs._buffer[2 * i] = t.principal_tangent_scs[i].x();
     out.principal_tangent_scs._buffer[2 * i + 1] = t.principal_tangent_scs[i].y();
   }

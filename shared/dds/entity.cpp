@@ -8,7 +8,9 @@ namespace imp::dds {
 
 namespace {
 
-[[noreturn]] void fail(const std::string& what, dds_return_t rc) { throw DdsError(what, rc); }
+[[noreturn]] void fail(const std::string& what, dds_return_t rc) {
+  throw DdsError(what, rc);
+}
 
 dds_entity_t check(dds_entity_t e, const std::string& what) {
   if (e < 0) fail(what, e);
@@ -62,16 +64,16 @@ namespace detail {
 
 dds_entity_t create_writer(dds_entity_t participant, const Topic& topic) {
   Qos qos = make_qos(topic.kind(), topic.timing());
-  return check(dds_create_writer(participant, topic.handle(), qos.get(), nullptr),
-               std::string("cannot create the ") + std::string(to_string(topic.kind())) +
-                   " writer");
+  return check(
+      dds_create_writer(participant, topic.handle(), qos.get(), nullptr),
+      std::string("cannot create the ") + std::string(to_string(topic.kind())) + " writer");
 }
 
 dds_entity_t create_reader(dds_entity_t participant, const Topic& topic) {
   Qos qos = make_qos(topic.kind(), topic.timing());
-  return check(dds_create_reader(participant, topic.handle(), qos.get(), nullptr),
-               std::string("cannot create the ") + std::string(to_string(topic.kind())) +
-                   " reader");
+  return check(
+      dds_create_reader(participant, topic.handle(), qos.get(), nullptr),
+      std::string("cannot create the ") + std::string(to_string(topic.kind())) + " reader");
 }
 
 std::int32_t matched_readers(dds_entity_t writer) {
@@ -147,6 +149,8 @@ int WaitSet::wait(std::int64_t timeout_ns) {
   return n < 0 ? 0 : static_cast<int>(n);
 }
 
-void WaitSet::wake() { (void)dds_set_guardcondition(guard_.handle(), true); }
+void WaitSet::wake() {
+  (void)dds_set_guardcondition(guard_.handle(), true);
+}
 
 }  // namespace imp::dds

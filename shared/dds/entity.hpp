@@ -60,8 +60,8 @@ class Participant : public Entity {
 
 class Topic : public Entity {
  public:
-  Topic(const Participant& participant, const dds_topic_descriptor_t& descriptor,
-        const char* name, TopicKind kind, const LinkTiming& timing = {});
+  Topic(const Participant& participant, const dds_topic_descriptor_t& descriptor, const char* name,
+        TopicKind kind, const LinkTiming& timing = {});
   [[nodiscard]] TopicKind kind() const { return kind_; }
   [[nodiscard]] const LinkTiming& timing() const { return timing_; }
   [[nodiscard]] const dds_topic_descriptor_t& descriptor() const { return *descriptor_; }
@@ -76,8 +76,7 @@ class Topic : public Entity {
 template <class T>
 class Writer : public Entity {
  public:
-  Writer(const Participant& participant, const Topic& topic)
-      : Entity(create(participant, topic)) {}
+  Writer(const Participant& participant, const Topic& topic) : Entity(create(participant, topic)) {}
   /// Publishes one sample. DDS_RETCODE_OK, or DDS_RETCODE_TIMEOUT when a reliable reader did
   /// not make room within LinkTiming::reliable_max_blocking_ns.
   [[nodiscard]] dds_return_t write(const T& sample) const { return dds_write(handle(), &sample); }
@@ -92,7 +91,7 @@ class Writer : public Entity {
 
 /// What a reader knows about the liveliness of its writers and the deadline.
 struct ReaderHealth {
-  std::int32_t alive_writers = 0;          ///< writers whose liveliness lease is running
+  std::int32_t alive_writers = 0;           ///< writers whose liveliness lease is running
   std::uint32_t deadline_missed_total = 0;  ///< requested deadline missed, cumulative
   std::uint32_t lost_samples_total = 0;     ///< samples Cyclone knows it dropped (best effort)
 };

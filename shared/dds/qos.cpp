@@ -6,11 +6,16 @@ namespace imp::dds {
 
 std::string_view to_string(TopicKind kind) {
   switch (kind) {
-    case TopicKind::kTopology: return "topology";
-    case TopicKind::kTask: return "task";
-    case TopicKind::kSnapshot: return "snapshot";
-    case TopicKind::kStatus: return "status";
-    case TopicKind::kCamera: return "camera";
+    case TopicKind::kTopology:
+      return "topology";
+    case TopicKind::kTask:
+      return "task";
+    case TopicKind::kSnapshot:
+      return "snapshot";
+    case TopicKind::kStatus:
+      return "status";
+    case TopicKind::kCamera:
+      return "camera";
   }
   return "unknown";
 }

@@ -24,8 +24,8 @@ enum class TopicKind : std::uint8_t { kTopology, kTask, kSnapshot, kStatus, kCam
 
 /// Timing of the link's failure detection.
 struct LinkTiming {
-  std::int64_t snapshot_deadline_ns = 200'000'000;   ///< max gap between snapshots (6 frames)
-  std::int64_t liveliness_lease_ns = 500'000'000;    ///< a writer silent this long is dead
+  std::int64_t snapshot_deadline_ns = 200'000'000;     ///< max gap between snapshots (6 frames)
+  std::int64_t liveliness_lease_ns = 500'000'000;      ///< a writer silent this long is dead
   std::int64_t reliable_max_blocking_ns = 50'000'000;  ///< write() of a reliable topic
 };
 

@@ -39,7 +39,8 @@ void reserve(Seq& seq, std::uint32_t capacity) {
   if (seq._maximum >= capacity && seq._buffer != nullptr) return;
   auto* buffer = static_cast<Elem*>(dds_alloc(sizeof(Elem) * capacity));
   if (seq._buffer != nullptr && seq._length > 0) {
-    for (std::uint32_t i = 0; i < seq._length && i < capacity; ++i) buffer[i] = seq._buffer[i];
+    for (std::uint32_t i = 0; i < seq._length && i < capacity; ++i)
+      buffer[i] = seq._buffer[i];
   }
   if (seq._release && seq._buffer != nullptr) dds_free(seq._buffer);
   seq._buffer = buffer;

@@ -20,7 +20,8 @@ template <class Seq>
 void seq_u16(auth::HmacSha256& mac, const Seq& s) {
   const auto v = view(s);
   mac.update_u32(static_cast<std::uint32_t>(v.size()));
-  for (std::uint16_t x : v) mac.update_u16(x);
+  for (std::uint16_t x : v)
+    mac.update_u16(x);
 }
 
 template <class Seq>
@@ -116,7 +117,8 @@ auth::Tag compute_tag(auth::HmacSha256& mac, const proto::dds::Task& m) {
   mac.update_f64(m.max_speed_m_per_s);
   const auto polys = view(m.keep_out);
   mac.update_u32(static_cast<std::uint32_t>(polys.size()));
-  for (const proto::dds::KeepOutPolygon& p : polys) seq_f64(mac, p.xy);
+  for (const proto::dds::KeepOutPolygon& p : polys)
+    seq_f64(mac, p.xy);
   mac.update_u64(m.auth.counter);
   return mac.finish();
 }

@@ -25,7 +25,8 @@ void fill_status(const control::Telemetry& t, proto::dds::ControllerStatus& s) {
   s.measured_orientation_xyzw[3] = t.tool_quaternion_wxyz[0];
   s.contact_force_n = t.contact_force_n;
   s.joint_count = std::min<std::uint32_t>(t.joint_count, proto::kMaxJoints);
-  for (std::size_t j = 0; j < proto::kMaxJoints; ++j) s.torque_nm[j] = t.tau_nm[j];
+  for (std::size_t j = 0; j < proto::kMaxJoints; ++j)
+    s.torque_nm[j] = t.tau_nm[j];
   s.tick_compute_ns = t.compute_ns;
 }
 

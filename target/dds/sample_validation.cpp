@@ -18,7 +18,9 @@ using R = RejectReason;
 using proto::kMaxPatchTriangles;
 using proto::kMaxPatchVertices;
 
-bool finite(double v) { return std::isfinite(v); }
+bool finite(double v) {
+  return std::isfinite(v);
+}
 
 template <std::size_t N>
 bool all_finite(const double (&v)[N]) {
@@ -27,11 +29,16 @@ bool all_finite(const double (&v)[N]) {
 
 R reason_of_codec(snapshot::CodecStatus s) {
   switch (s) {
-    case snapshot::CodecStatus::kVersionMismatch: return R::kVersion;
-    case snapshot::CodecStatus::kVertexCountOutOfRange: return R::kSize;
-    case snapshot::CodecStatus::kNonFinite: return R::kNonFinite;
-    case snapshot::CodecStatus::kBufferTooSmall: return R::kSize;
-    default: return R::kQuantization;
+    case snapshot::CodecStatus::kVersionMismatch:
+      return R::kVersion;
+    case snapshot::CodecStatus::kVertexCountOutOfRange:
+      return R::kSize;
+    case snapshot::CodecStatus::kNonFinite:
+      return R::kNonFinite;
+    case snapshot::CodecStatus::kBufferTooSmall:
+      return R::kSize;
+    default:
+      return R::kQuantization;
   }
 }
 
@@ -39,25 +46,44 @@ R reason_of_codec(snapshot::CodecStatus s) {
 
 std::string_view to_string(RejectReason reason) {
   switch (reason) {
-    case R::kVersion: return "protocol version";
-    case R::kCapacity: return "capacity mismatch";
-    case R::kSession: return "session";
-    case R::kNoTopology: return "no topology";
-    case R::kSize: return "size";
-    case R::kIndexOutOfRange: return "index out of range";
-    case R::kNonFinite: return "non-finite value";
-    case R::kDegenerate: return "degenerate triangle";
-    case R::kMesh: return "mesh defect";
-    case R::kSequenceBackwards: return "sequence backwards";
-    case R::kTimestamp: return "implausible timestamp";
-    case R::kQuantization: return "quantisation parameters";
-    case R::kUnauthenticated: return "unauthenticated";
-    case R::kBadTag: return "bad authentication tag";
-    case R::kReplay: return "replay";
-    case R::kBadPath: return "bad path";
-    case R::kBadTaskParameter: return "bad task parameter";
-    case R::kValueOutOfRange: return "value out of range";
-    case R::kCount: break;
+    case R::kVersion:
+      return "protocol version";
+    case R::kCapacity:
+      return "capacity mismatch";
+    case R::kSession:
+      return "session";
+    case R::kNoTopology:
+      return "no topology";
+    case R::kSize:
+      return "size";
+    case R::kIndexOutOfRange:
+      return "index out of range";
+    case R::kNonFinite:
+      return "non-finite value";
+    case R::kDegenerate:
+      return "degenerate triangle";
+    case R::kMesh:
+      return "mesh defect";
+    case R::kSequenceBackwards:
+      return "sequence backwards";
+    case R::kTimestamp:
+      return "implausible timestamp";
+    case R::kQuantization:
+      return "quantisation parameters";
+    case R::kUnauthenticated:
+      return "unauthenticated";
+    case R::kBadTag:
+      return "bad authentication tag";
+    case R::kReplay:
+      return "replay";
+    case R::kBadPath:
+      return "bad path";
+    case R::kBadTaskParameter:
+      return "bad task parameter";
+    case R::kValueOutOfRange:
+      return "value out of range";
+    case R::kCount:
+      break;
   }
   return "unknown";
 }
@@ -66,16 +92,21 @@ RejectReason reason_of(geo::MeshError e) {
   switch (e) {
     case geo::MeshError::kVertexCountOutOfRange:
     case geo::MeshError::kTriangleCountOutOfRange:
-    case geo::MeshError::kCountMismatch: return R::kSize;
+    case geo::MeshError::kCountMismatch:
+      return R::kSize;
     case geo::MeshError::kSeedOutOfRange:
-    case geo::MeshError::kIndexOutOfRange: return R::kIndexOutOfRange;
-    case geo::MeshError::kNonFinite: return R::kNonFinite;
+    case geo::MeshError::kIndexOutOfRange:
+      return R::kIndexOutOfRange;
+    case geo::MeshError::kNonFinite:
+      return R::kNonFinite;
     case geo::MeshError::kDegenerateScs:
     case geo::MeshError::kFoldedScs:
     case geo::MeshError::kDegeneratePhysical:
     case geo::MeshError::kDegenerateDcs:
-    case geo::MeshError::kFoldedDcs: return R::kDegenerate;
-    default: return R::kMesh;
+    case geo::MeshError::kFoldedDcs:
+      return R::kDegenerate;
+    default:
+      return R::kMesh;
   }
 }
 
@@ -102,8 +133,12 @@ const geo::PatchTopology& SampleValidator::topology() const {
 const proto::snapshot::Snapshot& SampleValidator::snapshot() const {
   return b_->snapshot[b_->active_snapshot];
 }
-const geo::PatchState& SampleValidator::state() const { return b_->state[b_->active_snapshot]; }
-const ReceivedTask& SampleValidator::task() const { return b_->task[b_->active_task]; }
+const geo::PatchState& SampleValidator::state() const {
+  return b_->state[b_->active_snapshot];
+}
+const ReceivedTask& SampleValidator::task() const {
+  return b_->task[b_->active_task];
+}
 
 std::optional<RejectReason> SampleValidator::reject(RejectReason r) {
   ++rejected_[static_cast<std::size_t>(r)];
@@ -167,7 +202,8 @@ std::optional<RejectReason> SampleValidator::topology_reason(const proto::dds::M
     t.triangles[k] = {tri[3 * k], tri[3 * k + 1], tri[3 * k + 2]};
     t.principal_tangent_scs[k] = geo::Vec2(tan[2 * k], tan[2 * k + 1]);
   }
-  for (std::uint32_t v = 0; v < nv; ++v) t.uv_scs[v] = geo::Vec2(uv[2 * v], uv[2 * v + 1]);
+  for (std::uint32_t v = 0; v < nv; ++v)
+    t.uv_scs[v] = geo::Vec2(uv[2 * v], uv[2 * v + 1]);
   const geo::Validation val = geo::validate_topology(t);
   if (!val.ok()) return reason_of(val.error);
   return std::nullopt;
@@ -337,7 +373,7 @@ std::optional<RejectReason> SampleValidator::task_reason(const proto::dds::Task&
     return R::kBadTaskParameter;
   }
   control::StiffnessGains& gains = out.task.gains;
-  const auto load = [](const double (&v)[3], Eigen::Vector3d& dst, double max) {
+  const auto load = [](const double(&v)[3], Eigen::Vector3d& dst, double max) {
     for (double x : v) {
       if (!std::isfinite(x)) return std::optional<R>(R::kNonFinite);
       if (x < 0.0 || x > max) return std::optional<R>(R::kBadTaskParameter);
@@ -353,10 +389,12 @@ std::optional<RejectReason> SampleValidator::task_reason(const proto::dds::Task&
                     config_.max_rotational_stiffness)) {
     return r;
   }
-  if (auto r = load(s.d_translation_n_s_per_m, gains.d_translation_n_s_per_m, config_.max_damping)) {
+  if (auto r =
+          load(s.d_translation_n_s_per_m, gains.d_translation_n_s_per_m, config_.max_damping)) {
     return r;
   }
-  if (auto r = load(s.d_rotation_nm_s_per_rad, gains.d_rotation_nm_s_per_rad, config_.max_damping)) {
+  if (auto r =
+          load(s.d_rotation_nm_s_per_rad, gains.d_rotation_nm_s_per_rad, config_.max_damping)) {
     return r;
   }
   for (const proto::dds::KeepOutPolygon& poly : dds::view(s.keep_out)) {
@@ -370,8 +408,8 @@ std::optional<RejectReason> SampleValidator::task_reason(const proto::dds::Task&
     }
   }
   out.task.space = s.space == 0 ? geo::Space::kScs : geo::Space::kDcs;
-  out.task.group = s.tangent_group == 0 ? geo::TangentGroup::kAxisAligned
-                                        : geo::TangentGroup::kPrincipal;
+  out.task.group =
+      s.tangent_group == 0 ? geo::TangentGroup::kAxisAligned : geo::TangentGroup::kPrincipal;
   out.task.spin_rad = s.spin_rad;
   out.task_id = s.task_id;
   out.max_contact_force_n = s.max_contact_force_n;

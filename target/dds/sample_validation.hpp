@@ -33,15 +33,15 @@ namespace imp::link {
 
 /// Why a sample was rejected; the index into ControllerStatus_::rejected.
 enum class RejectReason : std::uint8_t {
-  kVersion = 0,        ///< protocol_version ≠ kProtocolVersion
-  kCapacity,           ///< the sender's capacities differ from ours
-  kSession,            ///< session id 0, or a snapshot of another session than the topology's
-  kNoTopology,         ///< a snapshot before any accepted topology
-  kSize,               ///< counts out of range or inconsistent with the sequence lengths
-  kIndexOutOfRange,    ///< a triangle index or the seed vertex ≥ vertex count
-  kNonFinite,          ///< NaN or Inf anywhere
-  kDegenerate,         ///< a (near) zero-area or folded triangle (SCS, physical or DCS)
-  kMesh,               ///< other mesh defects: repeated/unused vertex, non-manifold, tangent, normal
+  kVersion = 0,      ///< protocol_version ≠ kProtocolVersion
+  kCapacity,         ///< the sender's capacities differ from ours
+  kSession,          ///< session id 0, or a snapshot of another session than the topology's
+  kNoTopology,       ///< a snapshot before any accepted topology
+  kSize,             ///< counts out of range or inconsistent with the sequence lengths
+  kIndexOutOfRange,  ///< a triangle index or the seed vertex ≥ vertex count
+  kNonFinite,        ///< NaN or Inf anywhere
+  kDegenerate,       ///< a (near) zero-area or folded triangle (SCS, physical or DCS)
+  kMesh,             ///< other mesh defects: repeated/unused vertex, non-manifold, tangent, normal
   kSequenceBackwards,  ///< snapshot sequence not above the last accepted one of the session
   kTimestamp,          ///< implausible capture/publish times
   kQuantization,       ///< bad snapshot scales/origins/quality (snapshot::check_header)

@@ -40,8 +40,8 @@ struct TargetLink::Impl {
     dds::reserve_all(task_reader.sample());
     waitset.attach_reader(topology_reader.handle());
     waitset.attach_reader(task_reader.handle());
-    waitset.attach_reader(snapshot_reader.handle(), DDS_LIVELINESS_CHANGED_STATUS |
-                                                        DDS_REQUESTED_DEADLINE_MISSED_STATUS);
+    waitset.attach_reader(snapshot_reader.handle(),
+                          DDS_LIVELINESS_CHANGED_STATUS | DDS_REQUESTED_DEADLINE_MISSED_STATUS);
   }
   SampleValidator validator;
   dds::Participant participant;
@@ -66,7 +66,9 @@ TargetLink::TargetLink(LinkConfig config, LinkHooks hooks)
   impl_ = std::make_unique<Impl>(config_);
 }
 
-TargetLink::~TargetLink() { stop(); }
+TargetLink::~TargetLink() {
+  stop();
+}
 
 void TargetLink::start() {
   if (running_.exchange(true)) return;
@@ -80,7 +82,8 @@ void TargetLink::stop() {
 }
 
 void TargetLink::run() {
-  while (running_.load(std::memory_order_acquire)) poll_once(config_.status_period_ns);
+  while (running_.load(std::memory_order_acquire))
+    poll_once(config_.status_period_ns);
 }
 
 void TargetLink::poll_once(std::int64_t timeout_ns) {
@@ -155,7 +158,8 @@ void TargetLink::publish_status(std::int64_t now_ns) {
   s.accepted_topologies = c.accepted_topologies;
   s.accepted_snapshots = c.accepted_snapshots;
   s.accepted_tasks = c.accepted_tasks;
-  for (std::size_t i = 0; i < kRejectReasonCount; ++i) s.rejected[i] = c.rejected[i];
+  for (std::size_t i = 0; i < kRejectReasonCount; ++i)
+    s.rejected[i] = c.rejected[i];
   s.host_lost_events = c.host_lost_events;
   if (impl_->status_writer.write(s) == DDS_RETCODE_OK) status_published_.fetch_add(1);
 }
@@ -170,7 +174,8 @@ LinkCounters TargetLink::counters() const {
   c.deadline_missed = deadline_missed_.load();
   c.status_published = status_published_.load();
   c.alive_hosts = alive_hosts_.load();
-  for (std::size_t i = 0; i < kRejectReasonCount; ++i) c.rejected[i] = rejected_[i].load();
+  for (std::size_t i = 0; i < kRejectReasonCount; ++i)
+    c.rejected[i] = rejected_[i].load();
   return c;
 }
 

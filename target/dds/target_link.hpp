@@ -54,7 +54,7 @@ struct LinkCounters {
   std::uint64_t host_lost_events = 0;  ///< liveliness lost + deadline missed events
   std::uint64_t deadline_missed = 0;
   std::uint64_t status_published = 0;
-  std::int32_t alive_hosts = 0;        ///< snapshot writers alive now
+  std::int32_t alive_hosts = 0;  ///< snapshot writers alive now
   RejectCounters rejected{};
   [[nodiscard]] std::uint64_t rejected_total() const;
 };

@@ -31,7 +31,8 @@ TEST(Hmac, MatchesRfc4231TestCases1And2) {
   Key k1;
   k1.size = 20;
   k1.bytes.fill(0);
-  for (std::size_t i = 0; i < 20; ++i) k1.bytes[i] = 0x0b;
+  for (std::size_t i = 0; i < 20; ++i)
+    k1.bytes[i] = 0x0b;
   EXPECT_EQ(hex(hmac_sha256(k1, bytes("Hi There"))),
             "b0344c61d8db38535ca8afceaf0bf12b881dc200c9833da726e9376c2e32cff7");
   Key k2;
@@ -44,7 +45,8 @@ TEST(Hmac, MatchesRfc4231TestCases1And2) {
 TEST(Hmac, IncrementalEqualsOneShotAndResets) {
   Key k;
   k.size = 32;
-  for (std::size_t i = 0; i < 32; ++i) k.bytes[i] = static_cast<std::uint8_t>(i);
+  for (std::size_t i = 0; i < 32; ++i)
+    k.bytes[i] = static_cast<std::uint8_t>(i);
   HmacSha256 h(k);
   h.update(bytes("hello "));
   h.update(bytes("world"));

@@ -52,8 +52,9 @@ TEST(DdsConfig, LoopbackConfigurationIsAcceptedAndAMalformedOneIsRefused) {
   const bool had = saved != nullptr;
   const std::string keep = had ? saved : "";
   const std::string path = "/tmp/imp_dds_bad_config_" + std::to_string(getpid()) + ".xml";
-  std::ofstream(path) << "<CycloneDDS xmlns=\"https://cdds.io/config\"><Domain Id=\"any\">"
-                         "<General><NoSuchElement>1</NoSuchElement></General></Domain></CycloneDDS>";
+  std::ofstream(path)
+      << "<CycloneDDS xmlns=\"https://cdds.io/config\"><Domain Id=\"any\">"
+         "<General><NoSuchElement>1</NoSuchElement></General></Domain></CycloneDDS>";
   setenv("CYCLONEDDS_URI", ("file://" + path).c_str(), 1);
   EXPECT_THROW({ Participant p(17); }, DdsError);
   if (had) {
@@ -115,11 +116,12 @@ TEST_F(DdsRoundTrip, TopologyReachesALateJoiningReader) {
   EXPECT_EQ(got.session_id, 1234U);
   EXPECT_EQ(got.vertex_count, s->topology->vertex_count);
   ASSERT_EQ(got.triangles._length, s->topology->triangles._length);
-  EXPECT_EQ(std::memcmp(got.triangles._buffer, s->topology->triangles._buffer,
-                        got.triangles._length * 2), 0);
+  EXPECT_EQ(
+      std::memcmp(got.triangles._buffer, s->topology->triangles._buffer, got.triangles._length * 2),
+      0);
   ASSERT_EQ(got.uv_scs._length, s->topology->uv_scs._length);
-  EXPECT_EQ(std::memcmp(got.uv_scs._buffer, s->topology->uv_scs._buffer,
-                        got.uv_scs._length * 8), 0);
+  EXPECT_EQ(std::memcmp(got.uv_scs._buffer, s->topology->uv_scs._buffer, got.uv_scs._length * 8),
+            0);
   EXPECT_EQ(got.principal_tangent_scs._length, s->topology->principal_tangent_scs._length);
 }
 
@@ -190,9 +192,10 @@ TEST_F(DdsRoundTrip, SnapshotWireSizeIsAbout14BytesPerVertex) {
   for (const test::LinkSamples* s : {small.get(), big.get()}) {
     const std::uint32_t bytes = serialized_snapshot_bytes(pub_, sub_, s->snap.get());
     const std::uint32_t nv = s->snap->vertex_count;
-    std::printf("snapshot: %u vertices, %u bytes serialised = 14 B/vertex + %u B header/auth "
-                "(%.2f B/vertex)\n",
-                nv, bytes, bytes - 14 * nv, static_cast<double>(bytes) / nv);
+    std::printf(
+        "snapshot: %u vertices, %u bytes serialised = 14 B/vertex + %u B header/auth "
+        "(%.2f B/vertex)\n",
+        nv, bytes, bytes - 14 * nv, static_cast<double>(bytes) / nv);
     EXPECT_GE(bytes, 14 * nv);
     EXPECT_LE(bytes, 14 * nv + 256) << "header + auth stay under 256 bytes";
     if (nv == proto::kMaxPatchVertices) {

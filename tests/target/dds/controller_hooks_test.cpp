@@ -38,7 +38,8 @@ TEST(ControllerHooks, PublishedPatchDrivesTheControllerToTrackingAndStatusReport
   bool tracking = false;
   for (int frame = 0; frame < 300 && !tracking; ++frame) {
     publish_now();
-    for (int k = 0; k < 6; ++k) tracking = h.tick() == control::Mode::kTracking || tracking;
+    for (int k = 0; k < 6; ++k)
+      tracking = h.tick() == control::Mode::kTracking || tracking;
     std::this_thread::sleep_for(std::chrono::milliseconds(3));
   }
   ASSERT_TRUE(tracking) << "mode " << control::to_string(h.controller->mode())
@@ -46,7 +47,8 @@ TEST(ControllerHooks, PublishedPatchDrivesTheControllerToTrackingAndStatusReport
                         << ", refused " << link.counters().refused;
   for (int frame = 0; frame < 30; ++frame) {
     publish_now();
-    for (int k = 0; k < 6; ++k) EXPECT_EQ(h.tick(), control::Mode::kTracking);
+    for (int k = 0; k < 6; ++k)
+      EXPECT_EQ(h.tick(), control::Mode::kTracking);
     std::this_thread::sleep_for(std::chrono::milliseconds(3));
   }
   // A malformed snapshot: counted by the link, never offered; tracking continues.
@@ -60,14 +62,15 @@ TEST(ControllerHooks, PublishedPatchDrivesTheControllerToTrackingAndStatusReport
       },
       5.0));
   publish_now();
-  for (int k = 0; k < 6; ++k) EXPECT_EQ(h.tick(), control::Mode::kTracking);
+  for (int k = 0; k < 6; ++k)
+    EXPECT_EQ(h.tick(), control::Mode::kTracking);
 
   proto::dds::ControllerStatus st{};
   ASSERT_TRUE(test::eventually(
       [&] {
         return pub.take_status(st) &&
-               st.mode == static_cast<std::uint8_t>(control::Mode::kTracking) &&
-               st.tick > 100 && st.accepted_snapshots > 30 &&
+               st.mode == static_cast<std::uint8_t>(control::Mode::kTracking) && st.tick > 100 &&
+               st.accepted_snapshots > 30 &&
                st.rejected[static_cast<std::size_t>(RejectReason::kSession)] == 1;
       },
       5.0))

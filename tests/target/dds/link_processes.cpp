@@ -52,7 +52,8 @@ pid_t spawn(const std::vector<std::string>& args, const std::vector<std::string>
             int stdout_fd) {
   std::vector<std::string> a = args;
   std::vector<char*> argv;
-  for (auto& s : a) argv.push_back(s.data());
+  for (auto& s : a)
+    argv.push_back(s.data());
   argv.push_back(nullptr);
   std::vector<std::string> env;
   for (char** e = environ; *e != nullptr; ++e) {
@@ -66,7 +67,8 @@ pid_t spawn(const std::vector<std::string>& args, const std::vector<std::string>
   }
   env.insert(env.end(), extra_env.begin(), extra_env.end());
   std::vector<char*> envp;
-  for (auto& s : env) envp.push_back(s.data());
+  for (auto& s : env)
+    envp.push_back(s.data());
   envp.push_back(nullptr);
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);

@@ -21,9 +21,8 @@ struct LinkSamples {
 
 /// A 12×12 grid patch (session `session_id`), its snapshot number `sequence` captured at
 /// `capture_ns` (published 10 ms later), and a 2 cm circle task at 2 cm/s.
-[[nodiscard]] std::unique_ptr<LinkSamples> make_link_samples(std::uint64_t session_id,
-                                                             std::uint64_t sequence = 1,
-                                                             std::int64_t capture_ns = 1'000'000'000);
+[[nodiscard]] std::unique_ptr<LinkSamples> make_link_samples(
+    std::uint64_t session_id, std::uint64_t sequence = 1, std::int64_t capture_ns = 1'000'000'000);
 
 /// Re-encodes the snapshot sample for a new sequence number and capture time.
 void set_snapshot(LinkSamples& s, std::uint64_t sequence, std::int64_t capture_ns);

@@ -70,12 +70,14 @@ int run_split_target() {
 std::string cyclone_config(const std::string& iface, const std::string& peer) {
   return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
          "<CycloneDDS xmlns=\"https://cdds.io/config\"><Domain Id=\"any\"><General>"
-         "<Interfaces><NetworkInterface name=\"" + iface +
+         "<Interfaces><NetworkInterface name=\"" +
+         iface +
          "\" multicast=\"false\"/></Interfaces>"
          "<AllowMulticast>false</AllowMulticast><MaxMessageSize>65500B</MaxMessageSize>"
          "</General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
          "<MaxAutoParticipantIndex>20</MaxAutoParticipantIndex>"
-         "<Peers><Peer Address=\"" + peer + "\"/></Peers></Discovery></Domain></CycloneDDS>\n";
+         "<Peers><Peer Address=\"" +
+         peer + "\"/></Peers></Discovery></Domain></CycloneDDS>\n";
 }
 
 class NetnsSplit : public ::testing::Test {

@@ -45,7 +45,9 @@ pid_t spawn_host(std::uint64_t session, int period_ms, const std::string& key_he
   return test::spawn(args, {});
 }
 
-void kill_host(pid_t pid) { test::kill_and_reap(pid); }
+void kill_host(pid_t pid) {
+  test::kill_and_reap(pid);
+}
 
 // ---- the target side ----
 
@@ -250,7 +252,8 @@ TEST_F(LinkBadInput, EveryMalformedSampleIsCountedAndNeverReachesTheController) 
 TEST_F(LinkBadInput, WithAKeyOnlySignedFreshCommandsPass) {
   auth::Key key;
   key.size = 32;
-  for (std::size_t i = 0; i < 32; ++i) key.bytes[i] = static_cast<std::uint8_t>(3 * i + 1);
+  for (std::size_t i = 0; i < 32; ++i)
+    key.bytes[i] = static_cast<std::uint8_t>(3 * i + 1);
   start(key, key);
   auto s = test::make_link_samples(808);
   ASSERT_TRUE(pub_->publish_topology(s->patch->topology));

@@ -230,6 +230,10 @@ void bind(config::Section& s, PhysicsConfig& p) {
   s.boolean("joint_damping", p.joint_damping, "keep the URDF's joint damping");
   s.boolean("joint_friction", p.joint_friction,
             "keep the URDF's joint friction (MuJoCo frictionloss)");
+  s.number_list("joint_armature_kg_m2", p.joint_armature_kg_m2, 0, kMaxJoints, {0.0, 1.0},
+                "kg·m²",
+                "reflected rotor inertia of each joint's servo (rotor inertia × gear ratio², "
+                "MuJoCo armature); one entry per joint, or none");
 }
 
 void bind(config::Section& s, RunConfig& r) {

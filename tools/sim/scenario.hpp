@@ -136,6 +136,9 @@ struct PhysicsConfig {
   std::array<double, 3> gravity_m_s2{0.0, 0.0, -9.81};
   bool joint_damping = true;   ///< keep the URDF's joint damping
   bool joint_friction = true;  ///< keep the URDF's joint friction (MuJoCo frictionloss)
+  /// Reflected rotor inertia of each joint's servo (MuJoCo armature) [kg·m²]: rotor inertia ×
+  /// gear ratio². MX-64 class: ~1e-7 kg·m² × 200² ≈ 0.004; MX-28 class: ≈ 0.001. Empty: none.
+  std::vector<double> joint_armature_kg_m2{0.004, 0.004, 0.004, 0.001, 0.001};
 };
 
 struct RunConfig {

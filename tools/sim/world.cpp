@@ -106,6 +106,15 @@ World::World(const Scenario& scenario)
   if (!scenario.physics.joint_friction) {
     for (int i = 0; i < m->nv; ++i) m->dof_frictionloss[i] = 0.0;
   }
+  const auto& armature = scenario.physics.joint_armature_kg_m2;
+  if (!armature.empty()) {
+    if (armature.size() != static_cast<std::size_t>(m->nv)) {
+      throw std::runtime_error("physics.joint_armature_kg_m2 has " +
+                               std::to_string(armature.size()) + " entries but '" + w.urdf +
+                               "' has " + std::to_string(m->nv) + " joints");
+    }
+    for (int i = 0; i < m->nv; ++i) m->dof_armature[i] = armature[static_cast<std::size_t>(i)];
+  }
 
   w.tool_body = mj_name2id(m, mjOBJ_BODY, "tool_tip");
   if (w.tool_body < 0) {

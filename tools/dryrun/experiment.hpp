@@ -1,0 +1,83 @@
+// One simulated experiment in one process on a virtual clock (DESIGN.md §2 deployment (b) and
+// §8): the simulator's world and camera, the full host pipeline on every camera frame, and the
+// target's controller tick driving the simulated actuators over a Unix-socket CAN bus — the
+// same Controller, JointBus and MIT frames that run on a board.
+//
+// Clocks. Physics steps at the scenario's rate (1 kHz). A camera frame is processed by the host
+// pipeline the moment it is rendered (synchronously, so runs are deterministic); its outputs
+// reach the controller `host_latency_s` of simulated time after capture (the modelled
+// capture→use latency; the pipeline's real compute time is measured and reported beside it).
+// The controller ticks every 1/rate of simulated time, between physics steps.
+//
+// Evaluation samples are taken at every tick once the controller is TRACKING and has stopped
+// blending: the planner's Σd (IMP), the simulated tool (Robot) and, when enabled, the DVP and
+// DVPO baselines on the same canonical point, each with the ground truth R(t).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "host/pipeline/pipeline.hpp"
+#include "host/pipeline/pipeline_config.hpp"
+#include "target/control/controller.hpp"
+#include "tools/dryrun/task_spec.hpp"
+#include "tools/eval/metrics.hpp"
+#include "tools/report/report.hpp"
+#include "tools/sim/scenario.hpp"
+
+namespace imp::dryrun {
+
+struct ExperimentOptions {
+  double duration_s = -1.0;       ///< simulated seconds; < 0: the scenario's run.duration_s
+  double host_latency_s = 0.040;  ///< modelled capture → snapshot-in-use latency [s]
+  bool baselines = true;          ///< also run DVP (robot-free render) and DVPO
+  std::string log_dir;            ///< simulator ground-truth log (empty: none)
+  /// Called about once per simulated second with (t, duration).
+  std::function<void(double, double)> progress;
+};
+
+/// Distribution of a measured duration [s].
+struct TimingSummary {
+  std::size_t count = 0;
+  double median_s = 0.0;
+  double p99_s = 0.0;
+  double max_s = 0.0;
+};
+
+struct ExperimentResult {
+  std::string scenario_name;
+  double simulated_s = 0.0;
+  double wall_s = 0.0;
+  std::vector<eval::Sample> samples;        ///< evaluated ticks (see the file comment)
+  std::vector<report::FrameRecord> frames;  ///< per camera frame: robot occlusion
+  std::vector<eval::ForceSample> force;     ///< per tick: commanded offset, true contact force
+  double max_contact_force_n = 0.0;
+  host::PipelineCounters pipeline;
+  control::TickCounters ticks;
+  control::ProducerCounters producer;
+  std::size_t ticks_by_mode[6] = {};        ///< indexed by control::Mode
+  std::size_t baseline_failures = 0;        ///< DVP/DVPO queries without an answer
+  TimingSummary pipeline_time;              ///< host pipeline wall time per frame
+  TimingSummary segmentation_time, tracking_time;
+  TimingSummary tick_compute;               ///< controller tick compute time (wall)
+  double mean_visible_fraction = 0.0;       ///< tracker's visible fraction of the patch
+};
+
+/// Runs one experiment. @throws std::runtime_error / config::ConfigError on an unusable set-up.
+[[nodiscard]] ExperimentResult run_experiment(const sim::Scenario& scenario,
+                                              const TaskSpec& task,
+                                              const host::PipelineConfig& pipeline,
+                                              const control::ControllerConfig& controller,
+                                              const ExperimentOptions& options);
+
+/// The pipeline configuration placed on the scenario's object: mesh pose at the balloon's
+/// base centre, hemisphere radius R at t = 0, seed at its pole.
+[[nodiscard]] host::PipelineConfig pipeline_for(const sim::Scenario& scenario,
+                                                host::PipelineConfig base = {});
+
+/// The column of the paper's Table I that matches a scenario and task, or kNoCondition.
+[[nodiscard]] std::size_t paper_condition(const sim::Scenario& scenario, const TaskSpec& task);
+
+}  // namespace imp::dryrun

@@ -1,0 +1,162 @@
+// `imp dry-run`: the default simulated experiment (or any scenario) in one process on a virtual
+// clock — simulator, full host pipeline, target controller over the CAN frame codec — then the
+// Table I metrics beside the paper's and a report folder.
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+
+#include "host/pipeline/pipeline_config.hpp"
+#include "tools/dryrun/experiment.hpp"
+#include "tools/dryrun/run_report.hpp"
+#include "tools/dryrun/task_spec.hpp"
+#include "tools/imp/command.hpp"
+#include "tools/sim/scenario.hpp"
+
+namespace imp::cli {
+namespace {
+
+constexpr const char* kHelp =
+    "usage: imp dry-run [options]\n"
+    "\n"
+    "Runs one simulated experiment on one PC, in one process on a virtual clock: the simulated\n"
+    "arm, balloon and RGB-D camera (imp sim), the full host pipeline on every camera frame\n"
+    "(segmentation, point cloud, FEM tracking, DEM, snapshot) and the target's 200 Hz\n"
+    "controller driving the simulated actuators through MIT CAN frames on a Unix socket pair.\n"
+    "Prints the run's Table I metrics beside the paper's and writes a report folder\n"
+    "(summary.md, samples.csv, frames.csv, results.json, paths/errors/occlusion PNGs).\n"
+    "Deterministic: the same files give the same numbers.\n"
+    "\n"
+    "options:\n"
+    "  --scenario FILE    world and run (default tools/scenarios/default.toml: balloon\n"
+    "                     breathing at 0.5 Hz, 20 s; reference: docs/scenarios.md)\n"
+    "  --task FILE        task TOML, table [task] (default: circle of 2.5 cm in the DCS at\n"
+    "                     +3 cm, one lap per 10 s; reference: docs/dry-run.md)\n"
+    "  --pipeline FILE    host pipeline TOML (default: built-in; docs/host.md)\n"
+    "  --controller FILE  controller TOML, table [controller] (default: built-in;\n"
+    "                     docs/configuration.md)\n"
+    "  --out DIR          report folder (default: dry-run-report)\n"
+    "  --seconds N        simulated seconds (default: the scenario's run.duration_s)\n"
+    "  --latency S        modelled camera-capture -> snapshot-in-use latency (default 0.040)\n"
+    "  --log              also write the simulator's ground-truth log to DIR/ground-truth\n"
+    "  --no-baselines     skip the DVP/DVPO baselines (faster)\n"
+    "  --no-plots         do not make the PNG plots\n"
+    "  --json             print results.json to stdout instead of the text summary\n"
+    "  --processes        the same run as separate processes over DDS in real time\n"
+    "  --quiet            no progress line\n"
+    "  -h, --help         this text\n";
+
+double parse_seconds(const std::string& option, const char* text, double max) {
+  char* end = nullptr;
+  const double v = std::strtod(text, &end);
+  if (end == text || *end != '\0' || !(v >= 0.0) || v > max) {
+    throw std::invalid_argument(option + ": '" + text + "' is not a number in [0, " +
+                                std::to_string(max) + "]");
+  }
+  return v;
+}
+
+std::string default_scenario() {
+  if (const char* root = std::getenv("IMP_SOURCE_DIR")) {
+    return std::string(root) + "/tools/scenarios/default.toml";
+  }
+  return std::string(IMP_DRY_RUN_SOURCE_DIR) + "/tools/scenarios/default.toml";
+}
+
+int run_dry_run(int argc, char** argv) {
+  std::string scenario_file = default_scenario();
+  std::string task_file, pipeline_file, controller_file, out_dir = "dry-run-report";
+  dryrun::ExperimentOptions options;
+  bool json = false, quiet = false, plots = true, log = false, processes = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> const char* {
+      if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value (see --help)");
+      return argv[++i];
+    };
+    if (a == "-h" || a == "--help") {
+      std::fputs(kHelp, stdout);
+      return 0;
+    } else if (a == "--scenario") {
+      scenario_file = value();
+    } else if (a == "--task") {
+      task_file = value();
+    } else if (a == "--pipeline") {
+      pipeline_file = value();
+    } else if (a == "--controller") {
+      controller_file = value();
+    } else if (a == "--out") {
+      out_dir = value();
+    } else if (a == "--seconds") {
+      options.duration_s = parse_seconds(a, value(), 3600.0);
+    } else if (a == "--latency") {
+      options.host_latency_s = parse_seconds(a, value(), 1.0);
+    } else if (a == "--log") {
+      log = true;
+    } else if (a == "--no-baselines") {
+      options.baselines = false;
+    } else if (a == "--no-plots") {
+      plots = false;
+    } else if (a == "--json") {
+      json = true;
+    } else if (a == "--processes") {
+      processes = true;
+    } else if (a == "--quiet") {
+      quiet = true;
+    } else {
+      throw std::invalid_argument("unknown option '" + a + "' (see imp dry-run --help)");
+    }
+  }
+  if (processes) {
+    std::fputs(
+        "imp dry-run --processes: the multi-process run is started by tools/dry-run-processes\n"
+        "(imp sim, imp host and imp-target over loopback DDS); see docs/dry-run.md\n",
+        stderr);
+    return 2;
+  }
+
+  const sim::Scenario scenario = sim::load_scenario(scenario_file);
+  const dryrun::TaskSpec task =
+      task_file.empty() ? dryrun::TaskSpec{} : dryrun::load_task_spec(task_file);
+  const host::PipelineConfig pipeline =
+      pipeline_file.empty() ? host::PipelineConfig{} : host::load_pipeline_config(pipeline_file);
+  const control::ControllerConfig controller = controller_file.empty()
+                                                   ? control::ControllerConfig{}
+                                                   : dryrun::load_controller_config(controller_file);
+  if (log) options.log_dir = out_dir + "/ground-truth";
+  const bool tty = !quiet;
+  if (tty) {
+    options.progress = [](double t, double total) {
+      std::fprintf(stderr, "\rimp dry-run: %5.1f / %.1f s simulated", t, total);
+      std::fflush(stderr);
+    };
+    std::fprintf(stderr, "imp dry-run: scenario '%s' (%s)\n", scenario.name.c_str(),
+                 scenario_file.c_str());
+  }
+  const dryrun::ExperimentResult result =
+      dryrun::run_experiment(scenario, task, pipeline, controller, options);
+  if (tty) std::fputs("\n", stderr);
+  const dryrun::EvaluatedRun run = dryrun::evaluate(scenario, task, options, result);
+  const report::ReportFiles files =
+      dryrun::write_report(out_dir, "Dry run — " + scenario.name, scenario, result, run, plots);
+  {
+    std::ofstream f(out_dir + "/results.json");
+    f << run.json.dump(2) << '\n';
+    if (!f) throw std::runtime_error(out_dir + "/results.json: cannot write");
+  }
+  if (json) {
+    std::fputs((run.json.dump(2) + "\n").c_str(), stdout);
+  } else {
+    std::fputs(run.text.c_str(), stdout);
+    std::printf("\nreport: %s/summary.md%s\n", out_dir.c_str(),
+                files.plots_made ? " (with plots)" : (" (no plots: " + files.plot_message + ")").c_str());
+  }
+  return 0;
+}
+
+const Registrar kRegistrar{{"dry-run", "one simulated experiment end to end, with its metrics",
+                            run_dry_run}};
+
+}  // namespace
+}  // namespace imp::cli

@@ -25,7 +25,7 @@ constexpr const char* kHelp =
     "(segmentation, point cloud, FEM tracking, DEM, snapshot) and the target's 200 Hz\n"
     "controller driving the simulated actuators through MIT CAN frames on a Unix socket pair.\n"
     "Prints the run's Table I metrics beside the paper's and writes a report folder\n"
-    "(summary.md, samples.csv, frames.csv, results.json, paths/errors/occlusion PNGs).\n"
+    "(summary.md, samples.csv, frames.csv, results.json, run.json, paths/errors/occlusion PNGs).\n"
     "Deterministic: the same files give the same numbers.\n"
     "\n"
     "options:\n"
@@ -33,7 +33,7 @@ constexpr const char* kHelp =
     "                     breathing at 0.5 Hz, 20 s; reference: docs/scenarios.md)\n"
     "  --task FILE        task TOML, table [task] (default: circle of 2.5 cm in the DCS at\n"
     "                     +3 cm, one lap per 10 s; reference: docs/dry-run.md)\n"
-    "  --pipeline FILE    host pipeline TOML (default: built-in; docs/host.md)\n"
+    "  --pipeline FILE    host pipeline TOML (default tools/dryrun/pipeline.toml; docs/host.md)\n"
     "  --controller FILE  controller TOML, table [controller] (default: built-in;\n"
     "                     docs/configuration.md)\n"
     "  --out DIR          report folder (default: dry-run-report)\n"
@@ -42,7 +42,7 @@ constexpr const char* kHelp =
     "  --log              also write the simulator's ground-truth log to DIR/ground-truth\n"
     "  --no-baselines     skip the DVP/DVPO baselines (faster)\n"
     "  --no-plots         do not make the PNG plots\n"
-    "  --json             print results.json to stdout instead of the text summary\n"
+    "  --json             print run.json (metrics, counters, timings) instead of the summary\n"
     "  --processes        the same run as separate processes over DDS in real time\n"
     "  --quiet            no progress line\n"
     "  -h, --help         this text\n";
@@ -57,16 +57,15 @@ double parse_seconds(const std::string& option, const char* text, double max) {
   return v;
 }
 
-std::string default_scenario() {
-  if (const char* root = std::getenv("IMP_SOURCE_DIR")) {
-    return std::string(root) + "/tools/scenarios/default.toml";
-  }
-  return std::string(IMP_DRY_RUN_SOURCE_DIR) + "/tools/scenarios/default.toml";
+std::string source_file(const char* relative) {
+  if (const char* root = std::getenv("IMP_SOURCE_DIR")) return std::string(root) + "/" + relative;
+  return std::string(IMP_DRY_RUN_SOURCE_DIR) + "/" + relative;
 }
 
 int run_dry_run(int argc, char** argv) {
-  std::string scenario_file = default_scenario();
-  std::string task_file, pipeline_file, controller_file, out_dir = "dry-run-report";
+  std::string scenario_file = source_file("tools/scenarios/default.toml");
+  std::string pipeline_file = source_file("tools/dryrun/pipeline.toml");
+  std::string task_file, controller_file, out_dir = "dry-run-report";
   dryrun::ExperimentOptions options;
   bool json = false, quiet = false, plots = true, log = false, processes = false;
   for (int i = 1; i < argc; ++i) {
@@ -141,9 +140,11 @@ int run_dry_run(int argc, char** argv) {
   const report::ReportFiles files =
       dryrun::write_report(out_dir, "Dry run — " + scenario.name, scenario, result, run, plots);
   {
-    std::ofstream f(out_dir + "/results.json");
+    // results.json (written by the report) holds the metrics; run.json adds the host's and the
+    // target's counters and timings of this run (docs/dry-run.md).
+    std::ofstream f(out_dir + "/run.json");
     f << run.json.dump(2) << '\n';
-    if (!f) throw std::runtime_error(out_dir + "/results.json: cannot write");
+    if (!f) throw std::runtime_error(out_dir + "/run.json: cannot write");
   }
   if (json) {
     std::fputs((run.json.dump(2) + "\n").c_str(), stdout);

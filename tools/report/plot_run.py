@@ -84,11 +84,14 @@ def main():
     views = [("top view", "x", "y"), ("front view", "x", "z")]
     for ax, (name, h, v) in zip(axes, views):
         _, (th, tv) = series(rows, ["true_" + h, "true_" + v], 100.0)
-        ax.plot(th, tv, "k--", lw=1.2, label="true (ground truth)")
+        # Baselines underneath (they are the noisy ones), IMP, Robot and the truth on top.
         for track, color, label in TRACKS:
             _, (ph, pv) = series(rows, [track + "_tip_" + h, track + "_tip_" + v], 100.0)
             if ph:
-                ax.plot(ph, pv, color=color, lw=1.0, label=label)
+                baseline = track.lower().startswith("dvp")
+                ax.plot(ph, pv, color=color, lw=0.6 if baseline else 1.2, label=label,
+                        alpha=0.45 if baseline else 1.0, zorder=1 if baseline else 3)
+        ax.plot(th, tv, "k--", lw=1.2, label="true (ground truth)", zorder=4)
         # Balloon outline at the first sample's radius.
         c = [num(rows[0], "centre_" + h), num(rows[0], "centre_" + v)]
         R = num(rows[0], "radius_m")

@@ -10,6 +10,10 @@ set(CMAKE_LIBRARY_ARCHITECTURE aarch64-linux-gnu)
 
 set(CMAKE_C_COMPILER aarch64-linux-gnu-gcc)
 set(CMAKE_CXX_COMPILER aarch64-linux-gnu-g++)
+# GCC contracts a*b+c into fused multiply-adds on aarch64 by default (x86-64 without -march has no
+# FMA): keep the arithmetic of both builds identical, so results agree to the last bit.
+set(CMAKE_C_FLAGS_INIT "-ffp-contract=off")
+set(CMAKE_CXX_FLAGS_INIT "-ffp-contract=off")
 
 # Multi-arch: arm64 libraries are in /usr/lib/aarch64-linux-gnu, headers in /usr/include (shared
 # with the build machine) and /usr/include/aarch64-linux-gnu. Search programs (idlc) on the build

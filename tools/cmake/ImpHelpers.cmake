@@ -72,8 +72,15 @@ function(imp_test name)
   if(NOT A_TIMEOUT)
     set(A_TIMEOUT 300)
   endif()
+  set(env "IMP_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+          "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/protocol/dds/cyclonedds-loopback.xml")
+  if(CMAKE_CROSSCOMPILING_EMULATOR)
+    # Tests that need what qemu-user does not emulate (several processes meeting on a Unix
+    # socket path) skip themselves with a message when this is set.
+    list(APPEND env "IMP_TEST_EMULATOR=qemu-user")
+  endif()
   set_tests_properties(${name} PROPERTIES LABELS "${A_LABELS}" TIMEOUT ${A_TIMEOUT}
-                       ENVIRONMENT "IMP_SOURCE_DIR=${PROJECT_SOURCE_DIR};CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/protocol/dds/cyclonedds-loopback.xml")
+                       ENVIRONMENT "${env}")
 endfunction()
 
 function(imp_benchmark name)

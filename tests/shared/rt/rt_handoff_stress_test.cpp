@@ -45,37 +45,39 @@ struct Payload {
 };
 
 TEST(TripleBufferStress, MillionExchangesNeverTearAndNeverGoBack) {
+  // The writer publishes 10⁶ times (each publish exchanges the back buffer); the reader takes
+  // whatever is newest as often as it can and checks every payload it sees. Bounded by the
+  // writer's count, not by how the scheduler interleaves the two threads on a busy machine.
   constexpr std::uint64_t kExchanges = 1'000'000;
   TripleBuffer<Payload> tb;
-  std::atomic<bool> stop{false};
+  std::atomic<bool> done{false};
   std::atomic<std::uint64_t> published{0};
   std::thread writer([&] {
-    std::uint64_t seq = 0;
-    while (!stop.load(std::memory_order_relaxed)) {
-      tb.write_slot().fill(++seq);
+    for (std::uint64_t seq = 1; seq <= kExchanges; ++seq) {
+      tb.write_slot().fill(seq);
       tb.publish();
       published.store(seq, std::memory_order_relaxed);
-      // Let the reader in (both threads may share one core of a busy machine).
-      std::this_thread::yield();
     }
+    done.store(true, std::memory_order_release);
   });
   std::uint64_t taken = 0, torn = 0, backwards = 0, last = 0;
-  while (taken < kExchanges) {
-    if (!tb.update()) {
-      std::this_thread::yield();
-      continue;
-    }
+  auto check = [&] {
     const Payload& p = tb.read_slot();
     if (!p.intact()) ++torn;
     if (p.sequence <= last) ++backwards;
     last = p.sequence;
     ++taken;
+  };
+  while (!done.load(std::memory_order_acquire)) {
+    if (tb.update()) check();
   }
-  stop = true;
   writer.join();
+  if (tb.update()) check();  // the last publication
   std::printf("%llu exchanges taken by the reader, %llu publications\n",
               static_cast<unsigned long long>(taken),
               static_cast<unsigned long long>(published.load()));
+  EXPECT_EQ(last, kExchanges) << "the reader must end on the newest publication";
+  EXPECT_GT(taken, 0u);
   EXPECT_EQ(torn, 0u);
   EXPECT_EQ(backwards, 0u);
   EXPECT_GE(published.load(), kExchanges);

@@ -62,7 +62,10 @@ TEST(World, WithoutCompensationTheArmFalls) {
   Simulation sim(sc, options);
   const double q1 = sim.world().joint_positions()[1];
   sim.run_until_ns(500'000'000);
-  EXPECT_GT(std::abs(sim.world().joint_positions()[1] - q1), 1e-2);
+  // With the servos' reflected rotor inertia (physics.joint_armature_kg_m2) and the URDF's
+  // damping the arm sags slowly (about 8 mrad in 0.5 s), still 20× more than the 1e-4 rad that
+  // the compensated hold above allows.
+  EXPECT_GT(std::abs(sim.world().joint_positions()[1] - q1), 2e-3);
 }
 
 TEST(World, TorquesSaturateAtTheLimits) {

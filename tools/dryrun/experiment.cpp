@@ -205,14 +205,14 @@ ExperimentResult run_experiment(const sim::Scenario& scenario, const TaskSpec& t
   sim_options.log_dir = options.log_dir;
   sim::Simulation simulation(scenario, sim_options);
   simulation.attach_actuator_bus(*wires.b);
-  HostSide host(scenario, pipeline_for(scenario, pipeline_config), options, simulation);
+  const host::PipelineConfig placed = pipeline_for(scenario, pipeline_config);
+  HostSide host(scenario, placed, options, simulation);
   simulation.add_frame_sink(host);
 
   std::optional<baselines::DirectVisualPlanner> dvp, dvpo;
   const Eigen::Vector3d centre = to_vec(scenario.object.center_base_m);
   if (options.baselines) {
-    const auto& seed = pipeline_for(scenario, pipeline_config).patch.seed_point_m;
-    const Eigen::Vector3d seed_m = to_vec(seed);
+    const Eigen::Vector3d seed_m = to_vec(placed.patch.seed_point_m);
     dvp.emplace(seed_m, Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX());
     dvpo.emplace(seed_m, Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitX());
   }

@@ -47,21 +47,6 @@ constexpr const char* kHelp =
     "  --quiet            no progress line\n"
     "  -h, --help         this text\n";
 
-double parse_seconds(const std::string& option, const char* text, double max) {
-  char* end = nullptr;
-  const double v = std::strtod(text, &end);
-  if (end == text || *end != '\0' || !(v >= 0.0) || v > max) {
-    throw std::invalid_argument(option + ": '" + text + "' is not a number in [0, " +
-                                std::to_string(max) + "]");
-  }
-  return v;
-}
-
-std::string source_file(const char* relative) {
-  if (const char* root = std::getenv("IMP_SOURCE_DIR")) return std::string(root) + "/" + relative;
-  return std::string(IMP_DRY_RUN_SOURCE_DIR) + "/" + relative;
-}
-
 int run_dry_run(int argc, char** argv) {
   std::string scenario_file = source_file("tools/scenarios/default.toml");
   std::string pipeline_file = source_file("tools/dryrun/pipeline.toml");
@@ -88,9 +73,9 @@ int run_dry_run(int argc, char** argv) {
     } else if (a == "--out") {
       out_dir = value();
     } else if (a == "--seconds") {
-      options.duration_s = parse_seconds(a, value(), 3600.0);
+      options.duration_s = parse_number(a, value(), 0.0, 3600.0);
     } else if (a == "--latency") {
-      options.host_latency_s = parse_seconds(a, value(), 1.0);
+      options.host_latency_s = parse_number(a, value(), 0.0, 1.0);
     } else if (a == "--log") {
       log = true;
     } else if (a == "--no-baselines") {

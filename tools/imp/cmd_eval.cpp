@@ -47,20 +47,6 @@ constexpr const char* kHelp =
     "  --quiet            no progress lines\n"
     "  -h, --help         this text\n";
 
-std::string source_file(const char* relative) {
-  if (const char* root = std::getenv("IMP_SOURCE_DIR")) return std::string(root) + "/" + relative;
-  return std::string(IMP_DRY_RUN_SOURCE_DIR) + "/" + relative;
-}
-
-double parse_seconds(const std::string& option, const char* text) {
-  char* end = nullptr;
-  const double v = std::strtod(text, &end);
-  if (end == text || *end != '\0' || !(v > 0.0) || v > 3600.0) {
-    throw std::invalid_argument(option + ": '" + text + "' is not a number in (0, 3600]");
-  }
-  return v;
-}
-
 sim::Scenario condition_scenario(const sim::Scenario& base, double still_radius_m,
                                  double frequency_hz) {
   sim::Scenario s = base;
@@ -232,7 +218,7 @@ int run_eval(int argc, char** argv) {
     } else if (a == "--out") {
       out_dir = value();
     } else if (a == "--seconds") {
-      runner.seconds = parse_seconds(a, value());
+      runner.seconds = parse_number(a, value(), 0.001, 3600.0);
     } else if (a == "--only") {
       std::string list = value();
       std::size_t start = 0;

@@ -1,15 +1,18 @@
 // imp-target: the controller as a program. Reads the configuration, opens the actuator bus,
-// feeds the controller a topology, snapshots and a task (from files or the built-in demo until
-// the DDS link exists), runs the 200 Hz real-time loop, prints status and tick statistics, and
+// feeds the controller a topology, snapshots and a task (from the host over DDS, or from files or
+// the built-in demo), runs the 200 Hz real-time loop, prints status and tick statistics, and
 // shuts down cleanly on SIGINT/SIGTERM (damping frames, then exit-motor-mode).
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -18,6 +21,9 @@
 #include "shared/rt/clock.hpp"
 #include "shared/rt/histogram.hpp"
 #include "shared/snapshot/snapshot_codec.hpp"
+#if IMP_HAVE_DDS
+#include "target/app/dds_input.hpp"
+#endif
 #include "target/app/loopback_actuators.hpp"
 #include "target/app/patch_files.hpp"
 #include "target/app/target_config.hpp"
@@ -64,8 +70,8 @@ Start-up prints the capacities, the fixed memory footprint and the real-time set
 a status line follows every status_period seconds; at exit the tick statistics (wake-up latency
 and compute time percentiles, missed deadlines, time per mode, safety counters).
 Exit codes: 0 ok, 1 runtime failure, 2 bad configuration or options, 3 real-time setting refused.
-Until the DDS link exists, topology and snapshots come from [input] (demo or files); a DDS reader
-thread will call Controller::offer_topology()/offer_snapshot() exactly where the player does.
+With [input] source = "dds" the host's topology, snapshots and tasks arrive over DDS ([link]);
+the Cyclone configuration is CYCLONEDDS_URI, or the repository's loopback-only file when unset.
 )";
 
 struct Options {
@@ -217,6 +223,49 @@ double us(std::int64_t ns) {
   return static_cast<double>(ns) * 1e-3;
 }
 
+/// Percentiles of the capture → first-use latencies (exact, nearest rank).
+void print_capture_to_use(std::vector<std::int64_t> v) {
+  if (v.empty()) {
+    std::printf("  capture→use      no snapshot used\n");
+    return;
+  }
+  std::sort(v.begin(), v.end());
+  auto q = [&](double p) {
+    const auto rank = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size())));
+    return v[std::clamp<std::size_t>(rank, 1, v.size()) - 1];
+  };
+  std::printf(
+      "  capture→use      n=%zu  p50=%.2f ms  p99=%.2f ms  max=%.2f ms (snapshot age at "
+      "its first tick)\n",
+      v.size(), static_cast<double>(q(0.5)) * 1e-6, static_cast<double>(q(0.99)) * 1e-6,
+      static_cast<double>(v.back()) * 1e-6);
+}
+
+/// Tick statistics built from the telemetry records, by whichever thread drains them (this
+/// program's main loop, or the DDS link thread); read by the main loop for its status lines.
+struct TickStats {
+  mutable std::mutex mutex;
+  rt::Histogram wake, compute;
+  /// Capture time → the first tick that used the snapshot (its age then), exact [ns]. Meaningful
+  /// when host and target share a clock: one PC, or PTP-synchronised.
+  std::vector<std::int64_t> capture_to_use_ns;
+  std::array<std::uint64_t, 6> mode_ticks{};
+  control::Telemetry last;
+  std::uint64_t records = 0;
+
+  void add(const control::Telemetry& t) {
+    const std::lock_guard<std::mutex> lock(mutex);
+    if (t.snapshot_sequence != last.snapshot_sequence && t.snapshot_sequence != 0 &&
+        t.snapshot_age_ns >= 0)
+      capture_to_use_ns.push_back(t.snapshot_age_ns);
+    if (t.wake_latency_ns >= 0) wake.record(t.wake_latency_ns);
+    compute.record(t.compute_ns);
+    ++mode_ticks[static_cast<std::size_t>(t.mode)];
+    ++records;
+    last = t;
+  }
+};
+
 void print_hist(const char* name, const rt::Histogram& h) {
   std::printf("  %-16s n=%llu  p50=%.1f us  p99=%.1f us  p99.9=%.1f us  max=%.1f us\n", name,
               static_cast<unsigned long long>(h.count()), us(h.quantile_ns(0.5)),
@@ -297,8 +346,23 @@ int run(const Options& opt) {
   std::string error;
   if (controller->set_task(task, &error) != control::OfferStatus::kOk)
     throw std::invalid_argument(error);
+  TickStats stats;
   SnapshotPlayer player(*controller, cfg.input);
+#if IMP_HAVE_DDS
+  std::unique_ptr<app::DdsInput> dds;
+  if (cfg.input.source == "dds") {
+    if (!std::getenv("CYCLONEDDS_URI"))
+      ::setenv("CYCLONEDDS_URI", app::default_dds_config_uri().c_str(), 0);
+    dds = std::make_unique<app::DdsInput>(*controller, cfg.link,
+                                          [&stats](const control::Telemetry& t) { stats.add(t); });
+  } else {
+    player.load();
+  }
+#else
+  if (cfg.input.source == "dds")
+    throw std::invalid_argument("[input] source = \"dds\": this imp-target was built without DDS");
   player.load();
+#endif
 
   const control::Footprint fp = controller->footprint();
   std::printf("imp-target: %s, %zu joints, bus %s, %.0f Hz\n", cfg.urdf.c_str(), model.num_joints(),
@@ -312,9 +376,16 @@ int run(const Options& opt) {
       "fixed memory footprint: %zu bytes (controller %zu, topology slots %zu, snapshot "
       "slots %zu, task slots %zu)\n",
       fp.total(), fp.controller_bytes, fp.topology_bytes, fp.snapshot_bytes, fp.task_bytes);
-  std::printf("input: %s (%u vertices, %u triangles), task: %s in %s, %.1f s\n",
-              cfg.input.source.c_str(), player.vertices(), player.triangles(),
-              cfg.task.kind.c_str(), cfg.task.space.c_str(), task.path.duration_s);
+  if (cfg.input.source == "dds") {
+    std::printf("input: dds (CYCLONEDDS_URI %s%s), task until the host sends one: %s in %s\n",
+                std::getenv("CYCLONEDDS_URI"),
+                cfg.link.key_file.empty() ? ", unauthenticated" : ", authenticated",
+                cfg.task.kind.c_str(), cfg.task.space.c_str());
+  } else {
+    std::printf("input: %s (%u vertices, %u triangles), task: %s in %s, %.1f s\n",
+                cfg.input.source.c_str(), player.vertices(), player.triangles(),
+                cfg.task.kind.c_str(), cfg.task.space.c_str(), task.path.duration_s);
+  }
 
   struct sigaction sa {};
   sa.sa_handler = on_signal;
@@ -337,25 +408,27 @@ int run(const Options& opt) {
       rr.notes.empty() ? "" : "; not obtained: ", rr.notes.c_str());
   std::fflush(stdout);
   player.start();
+#if IMP_HAVE_DDS
+  if (dds) dds->start();
+  const bool link_drains_telemetry = dds != nullptr;
+#else
+  const bool link_drains_telemetry = false;
+#endif
 
-  // Telemetry consumer: builds the statistics from the per-tick records (no shared state).
-  rt::Histogram wake, compute;
-  std::array<std::uint64_t, 6> mode_ticks{};
-  control::Telemetry t, last;
-  std::uint64_t records = 0;
+  // The telemetry consumer is this loop, or the link thread when there is one.
+  control::Telemetry t;
   const std::int64_t start = rt::monotonic_ns();
   std::int64_t next_status = start + rt::s_to_ns(cfg.status_period_s);
   while (!g_stop.load() && loop.running()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    while (controller->pop_telemetry(t)) {
-      if (t.wake_latency_ns >= 0) wake.record(t.wake_latency_ns);
-      compute.record(t.compute_ns);
-      ++mode_ticks[static_cast<std::size_t>(t.mode)];
-      ++records;
-      last = t;
+    if (!link_drains_telemetry) {
+      while (controller->pop_telemetry(t))
+        stats.add(t);
     }
     const std::int64_t now = rt::monotonic_ns();
     if (cfg.status_period_s > 0 && now >= next_status) {
+      const std::lock_guard<std::mutex> lock(stats.mutex);
+      const control::Telemetry& last = stats.last;
       std::printf(
           "t=%6.1f s  %-13s age %6.1f ms  tri %5d  Σd (%.4f, %.4f, %.4f)  tool (%.4f, "
           "%.4f, %.4f)  F %.2f N  wake p99 %.1f us  compute p99 %.1f us\n",
@@ -363,21 +436,19 @@ int run(const Options& opt) {
           us(last.snapshot_age_ns) * 1e-3, last.triangle, last.desired_position_m.x(),
           last.desired_position_m.y(), last.desired_position_m.z(), last.tool_position_m.x(),
           last.tool_position_m.y(), last.tool_position_m.z(), last.contact_force_n,
-          us(wake.quantile_ns(0.99)), us(compute.quantile_ns(0.99)));
+          us(stats.wake.quantile_ns(0.99)), us(stats.compute.quantile_ns(0.99)));
       std::fflush(stdout);
       next_status += rt::s_to_ns(cfg.status_period_s);
     }
     if (cfg.seconds > 0 && now - start >= rt::s_to_ns(cfg.seconds)) break;
   }
   player.stop();
+#if IMP_HAVE_DDS
+  if (dds) dds->stop();
+#endif
   loop.stop();  // the control thread sends the damping frames and exit-motor-mode
-  while (controller->pop_telemetry(t)) {
-    if (t.wake_latency_ns >= 0) wake.record(t.wake_latency_ns);
-    compute.record(t.compute_ns);
-    ++mode_ticks[static_cast<std::size_t>(t.mode)];
-    ++records;
-    last = t;
-  }
+  while (controller->pop_telemetry(t))
+    stats.add(t);
   std::this_thread::sleep_for(std::chrono::milliseconds(20));  // let the loopback read the exits
   if (loopback) loopback->stop();
 
@@ -387,11 +458,13 @@ int run(const Options& opt) {
               rt::ns_to_s(rt::monotonic_ns() - start));
   std::printf("ticks %llu (telemetry %llu, dropped %zu), missed deadlines %llu\n",
               static_cast<unsigned long long>(loop.ticks()),
-              static_cast<unsigned long long>(records), controller->telemetry_dropped(),
+              static_cast<unsigned long long>(stats.records), controller->telemetry_dropped(),
               static_cast<unsigned long long>(loop.missed_deadlines()));
-  print_hist("wake-up latency", wake);
-  print_hist("compute", compute);
+  print_hist("wake-up latency", stats.wake);
+  print_hist("compute", stats.compute);
+  print_capture_to_use(stats.capture_to_use_ns);
   std::printf("  modes:");
+  const auto& mode_ticks = stats.mode_ticks;
   for (std::size_t m = 0; m < mode_ticks.size(); ++m)
     std::printf(" %s=%llu", std::string(control::to_string(static_cast<control::Mode>(m))).c_str(),
                 static_cast<unsigned long long>(mode_ticks[m]));
@@ -411,6 +484,9 @@ int run(const Options& opt) {
       static_cast<unsigned long long>(k.planner_outside),
       static_cast<unsigned long long>(k.planner_failures),
       static_cast<unsigned long long>(k.bus_send_failures));
+#if IMP_HAVE_DDS
+  if (dds) std::printf("  %s\n", dds->summary().c_str());
+#endif
   if (loopback) {
     std::printf("  loopback actuators: %llu commands, %llu damping frames, enter %llu, exit %llu\n",
                 static_cast<unsigned long long>(loopback->commands()),

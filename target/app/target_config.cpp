@@ -21,9 +21,11 @@ void bind(config::Section& s, SphereCapDemo& d) {
 }
 
 void bind(config::Section& s, InputConfig& in) {
-  static constexpr std::array<std::string_view, 4> kSources{"demo", "files", "host_file", "none"};
+  static constexpr std::array<std::string_view, 5> kSources{"dds", "demo", "files", "host_file",
+                                                            "none"};
   s.choice("source", in.source, kSources,
-           "demo: a built-in breathing sphere cap; files: topology_file + snapshot_file; "
+           "dds: the host over DDS ([link]); demo: a built-in breathing sphere cap; files: "
+           "topology_file + snapshot_file; "
            "host_file: the file `imp host --out` writes; none: no patch (the controller waits "
            "in WAIT_TOPOLOGY, e.g. for TEACH tests)");
   s.string("host_file", in.host_file,
@@ -45,6 +47,24 @@ void bind(config::Section& s, LoopbackConfig& l) {
   s.numbers("tool_position", l.tool_position_m, {-5.0, 5.0}, "m",
             "loopback actuators hold the joints that put the tool here (base frame)");
   s.numbers("tool_axis", l.tool_axis, {-1.0, 1.0}, "", "… with the tool z axis along this");
+}
+
+void bind(config::Section& s, LinkSettings& l) {
+  s.string("key_file", l.key_file,
+           "HMAC-SHA256 key file; when set, tasks and topologies must be signed and fresh and "
+           "snapshots bound to the signed session (docs/security.md)",
+           true);
+  s.integer("domain", l.domain, {-1, 232}, "DDS domain id (-1: Cyclone's default)");
+  s.number("status_period", l.status_period_s, {0.001, 10.0}, "s", "ControllerStatus period");
+  s.number("snapshot_deadline", l.snapshot_deadline_s, {0.01, 60.0}, "s",
+           "a gap between snapshots this long counts as a missed deadline");
+  s.number("liveliness_lease", l.liveliness_lease_s, {0.01, 60.0}, "s",
+           "a host whose snapshot writer is silent this long is counted as lost");
+  s.number("max_pipeline_latency", l.max_pipeline_latency_s, {0.001, 60.0}, "s",
+           "snapshots whose publish time is more than this after their capture are rejected");
+  s.number("max_clock_offset", l.max_clock_offset_s, {0.0, 60.0}, "s",
+           "when host and target share a clock (one PC, PTP): reject snapshots published more "
+           "than this before or after they arrive (0: off, separate clocks)");
 }
 
 void bind(config::Section& s, TargetConfig& c) {
@@ -69,7 +89,10 @@ void bind(config::Section& s, TargetConfig& c) {
       "the task followed until another is set");
   s.table(
       "input", [&](config::Section& t) { bind(t, c.input); },
-      "topology and snapshot source until the DDS link exists");
+      "where topology, snapshots and tasks come from");
+  s.table(
+      "link", [&](config::Section& t) { bind(t, c.link); },
+      "the DDS link to the host (input.source = \"dds\")");
   s.table(
       "loopback", [&](config::Section& t) { bind(t, c.loopback); },
       "the in-process actuators of can = \"loopback\"");

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <string>
 
 #include "target/app/patch_files.hpp"
@@ -17,9 +18,10 @@ class Section;
 
 namespace imp::app {
 
-/// Where topology and snapshots come from until the DDS link feeds the controller.
+/// Where topology, snapshots and tasks come from: the host over DDS, or (no host) a file or the
+/// built-in demo played by a thread of imp-target.
 struct InputConfig {
-  std::string source = "demo";     ///< demo | files | host_file | none
+  std::string source = "demo";     ///< dds | demo | files | host_file | none
   std::string topology_file;       ///< files: text topology (patch_files.hpp)
   std::string snapshot_file;       ///< files: snapshot sequence (looped, re-stamped)
   std::string host_file;           ///< host_file: `imp host --out` output (looped, re-stamped)
@@ -34,6 +36,18 @@ struct LoopbackConfig {
   std::array<double, 3> tool_axis{0.0, 0.0, -1.0};
 };
 
+/// The DDS link of source = "dds" (target/dds/target_link.hpp). The Cyclone configuration comes
+/// from CYCLONEDDS_URI (imp-target uses the repository's loopback-only file when it is unset).
+struct LinkSettings {
+  std::string key_file;                 ///< HMAC key (docs/security.md); empty: unauthenticated
+  std::int64_t domain = -1;             ///< DDS domain; -1: Cyclone's default
+  double status_period_s = 0.02;        ///< ControllerStatus period
+  double snapshot_deadline_s = 0.2;     ///< a snapshot gap this long is a missed deadline
+  double liveliness_lease_s = 0.5;      ///< a host silent this long is dead
+  double max_pipeline_latency_s = 1.0;  ///< publish − capture time above this is rejected
+  double max_clock_offset_s = 0.0;      ///< |receive − publish| above this is rejected; 0: off
+};
+
 struct TargetConfig {
   std::string urdf;              ///< empty: the repository's target/robot/imp_arm5.urdf
   std::string can = "loopback";  ///< loopback | unix:PATH | socketcan:IFACE
@@ -44,13 +58,16 @@ struct TargetConfig {
   bus::JointBusConfig bus;
   control::TaskConfig task;
   InputConfig input;
+  LinkSettings link;
   LoopbackConfig loopback;
 };
 
 void bind(config::Section& s, SphereCapDemo& demo);
 void bind(config::Section& s, InputConfig& input);
 void bind(config::Section& s, LoopbackConfig& loopback);
-/// The whole file: top-level keys and [controller], [realtime], [bus], [task], [input], [loopback].
+void bind(config::Section& s, LinkSettings& link);
+/// The whole file: top-level keys and [controller], [realtime], [bus], [task], [input], [link],
+/// [loopback].
 void bind(config::Section& s, TargetConfig& config);
 
 }  // namespace imp::app

@@ -130,8 +130,20 @@ AllocationGuard::AllocationGuard() {
   t_armed = true;
 }
 
-AllocationGuard::~AllocationGuard() { t_armed = false; }
+AllocationGuard::~AllocationGuard() {
+  t_armed = false;
+}
 
-GuardCounts AllocationGuard::counts() const { return t_counts; }
+GuardCounts AllocationGuard::counts() const {
+  return t_counts;
+}
+
+GuardPause::GuardPause() : was_armed_(t_armed) {
+  t_armed = false;
+}
+
+GuardPause::~GuardPause() {
+  t_armed = was_armed_;
+}
 
 }  // namespace imp::test

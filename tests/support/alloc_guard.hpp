@@ -35,4 +35,18 @@ class AllocationGuard {
   [[nodiscard]] GuardCounts counts() const;
 };
 
+/// Disarms this thread's guard for its lifetime: for a single-threaded test that makes, on the
+/// guarded thread, a call that belongs to another thread in the product (a topology hand-off the
+/// DDS thread makes, say), so that it is not counted as the tick's.
+class GuardPause {
+ public:
+  GuardPause();
+  ~GuardPause();
+  GuardPause(const GuardPause&) = delete;
+  GuardPause& operator=(const GuardPause&) = delete;
+
+ private:
+  bool was_armed_;
+};
+
 }  // namespace imp::test

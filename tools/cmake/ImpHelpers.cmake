@@ -5,7 +5,14 @@
 #   imp_executable(<name> SOURCES ... [DEPS ...])
 #   imp_test(<name> SOURCES ... [DEPS ...] [LABELS unit|fixed_memory|integration|tsan|...]
 #            [TIMEOUT seconds] [ARGS ...])
+#            [RESOURCE_LOCK dds]  — never at the same time as another test holding the lock
+#            (tests that talk on the loopback DDS domain would hear each other's samples)
+#   imp_test(<name> EXECUTABLE <test> ARGS --gtest_filter=... [LABELS ...] [TIMEOUT ...])
+#            — a second ctest entry for some cases of an existing test executable
 #   imp_benchmark(<name> SOURCES ... [DEPS ...])
+#   imp_fuzz(<name> SOURCES ... [DEPS ...] CORPUS <dir> [INSTRUMENT <libraries>...])
+#            — with IMP_FUZZ (clang): a libFuzzer target and a bounded ctest run <name>_run
+#              (10^5 executions from the seed corpus, label fuzz)
 #   imp_add_subdirectories()  — adds every immediate subdirectory holding a CMakeLists.txt
 #
 # Include paths are rooted at the repository: #include "shared/geometry/mesh_model.hpp".
@@ -56,16 +63,22 @@ function(imp_executable name)
 endfunction()
 
 function(imp_test name)
-  cmake_parse_arguments(A "NO_MAIN" "TIMEOUT" "SOURCES;DEPS;LABELS;ARGS" ${ARGN})
-  add_executable(${name} ${A_SOURCES})
-  if(A_NO_MAIN)
-    target_link_libraries(${name} PRIVATE ${A_DEPS} GTest::gtest GTest::gmock)
+  cmake_parse_arguments(A "NO_MAIN" "TIMEOUT;EXECUTABLE;RESOURCE_LOCK" "SOURCES;DEPS;LABELS;ARGS"
+                        ${ARGN})
+  if(A_EXECUTABLE)
+    # Another selection of an existing test executable's cases: nothing more to compile.
+    add_test(NAME ${name} COMMAND ${A_EXECUTABLE} ${A_ARGS})
   else()
-    target_link_libraries(${name} PRIVATE ${A_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
+    add_executable(${name} ${A_SOURCES})
+    if(A_NO_MAIN)
+      target_link_libraries(${name} PRIVATE ${A_DEPS} GTest::gtest GTest::gmock)
+    else()
+      target_link_libraries(${name} PRIVATE ${A_DEPS} GTest::gtest GTest::gmock GTest::gtest_main)
+    endif()
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+    imp_warnings(${name})
+    add_test(NAME ${name} COMMAND ${name} ${A_ARGS})
   endif()
-  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
-  imp_warnings(${name})
-  add_test(NAME ${name} COMMAND ${name} ${A_ARGS})
   if(NOT A_LABELS)
     set(A_LABELS unit)
   endif()
@@ -74,13 +87,11 @@ function(imp_test name)
   endif()
   set(env "IMP_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
           "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/protocol/dds/cyclonedds-loopback.xml")
-  if(CMAKE_CROSSCOMPILING_EMULATOR)
-    # Tests that need what qemu-user does not emulate (several processes meeting on a Unix
-    # socket path) skip themselves with a message when this is set.
-    list(APPEND env "IMP_TEST_EMULATOR=qemu-user")
-  endif()
   set_tests_properties(${name} PROPERTIES LABELS "${A_LABELS}" TIMEOUT ${A_TIMEOUT}
                        ENVIRONMENT "${env}")
+  if(A_RESOURCE_LOCK)
+    set_tests_properties(${name} PROPERTIES RESOURCE_LOCK ${A_RESOURCE_LOCK})
+  endif()
 endfunction()
 
 function(imp_benchmark name)
@@ -92,6 +103,32 @@ function(imp_benchmark name)
   target_link_libraries(${name} PRIVATE ${A_DEPS} benchmark::benchmark)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
   imp_warnings(${name})
+endfunction()
+
+function(imp_fuzz name)
+  cmake_parse_arguments(A "" "CORPUS" "SOURCES;DEPS;INSTRUMENT" ${ARGN})
+  if(NOT IMP_FUZZ)
+    return()
+  endif()
+  set(flags -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
+  add_executable(${name} ${A_SOURCES})
+  target_link_libraries(${name} PRIVATE ${A_DEPS})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE ${flags})
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  imp_warnings(${name})
+  # Coverage and sanitizers inside the code under test too (a fuzz build tree is for fuzzing).
+  foreach(lib ${A_INSTRUMENT})
+    get_target_property(type ${lib} TYPE)
+    if(NOT type STREQUAL "INTERFACE_LIBRARY")
+      target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
+    endif()
+  endforeach()
+  set(work ${CMAKE_CURRENT_BINARY_DIR}/${name}_work)
+  file(MAKE_DIRECTORY ${work})
+  add_test(NAME ${name}_run
+           COMMAND ${name} -runs=100000 -max_len=4096 -seed=1 ${work} ${A_CORPUS})
+  set_tests_properties(${name}_run PROPERTIES LABELS fuzz TIMEOUT 900)
 endfunction()
 
 # Adds every immediate subdirectory of the current source directory that has a CMakeLists.txt,

@@ -1,8 +1,9 @@
-// imp host — the host pipeline on a frame source, writing the snapshots to a file (until the DDS
-// publisher exists): segmentation → point cloud → FEM tracking → patch / DEM → snapshot.
+// imp host — the host pipeline on a frame source: segmentation → point cloud → FEM tracking →
+// patch / DEM → snapshot, written to a file and/or published to imp-target over DDS.
 //
 //   imp host --source sim:tools/scenarios/default.toml --out snapshots.bin --seconds 10
 //   imp host --source recording:rec/ --config host.toml --out snapshots.bin --overlapped
+//   imp host --source sim:tools/scenarios/default.toml --publish --seconds 30
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -21,6 +22,11 @@
 #include "host/pipeline/pipeline.hpp"
 #include "host/pipeline/snapshot_file.hpp"
 #include "host/snapshot/snapshot_builder.hpp"
+#if IMP_HAVE_DDS
+#include "host/publish/host_publisher.hpp"
+#include "shared/auth/hmac.hpp"
+#endif
+#include "shared/rt/clock.hpp"
 #include "tools/imp/command.hpp"
 #include "tools/sim/gravity_hold.hpp"
 #include "tools/sim/scenario.hpp"
@@ -31,11 +37,12 @@ namespace {
 
 constexpr const char* kHelp =
     "usage: imp host --source recording:DIR | sim:SCENARIO [--config FILE] [--out FILE]\n"
-    "                [--seconds N] [--overlapped] [--timing FILE] [--quiet]\n"
+    "                [--publish [--key FILE]] [--seconds N] [--overlapped] [--timing FILE]\n"
+    "                [--quiet]\n"
     "\n"
     "Runs the host pipeline (segmentation, point cloud, FEM tracking, surface patch and DEM,\n"
     "compact snapshots) on a frame source and writes the session's topology and every\n"
-    "snapshot to a file (format: docs/host.md).\n"
+    "snapshot to a file (format: docs/host.md), or publishes them to imp-target over DDS.\n"
     "\n"
     "options:\n"
     "  --source recording:DIR  a recorded sequence (docs/recordings.md)\n"
@@ -45,7 +52,17 @@ constexpr const char* kHelp =
     "  --config FILE           pipeline configuration TOML: tables [segmentation],\n"
     "                          [point_cloud], [object], [tracker], [patch], [pipeline]\n"
     "                          (docs/host.md); default: built-in defaults\n"
-    "  --out FILE              snapshot file to write (default snapshots.bin)\n"
+    "  --out FILE              snapshot file to write (default snapshots.bin; with --publish\n"
+    "                          none unless given)\n"
+    "  --publish               publish the topology and snapshots over DDS (rt/imp/...,\n"
+    "                          docs/protocol.md) to imp-target with [input] source = \"dds\".\n"
+    "                          Frames are then paced in real time and capture times taken on\n"
+    "                          this machine's monotonic clock, so the target's snapshot ages\n"
+    "                          are capture-to-use latencies. Cyclone configuration:\n"
+    "                          CYCLONEDDS_URI, default the repository's loopback-only file.\n"
+    "                          Each run is a new session (fresh session id)\n"
+    "  --key FILE              with --publish: sign topology and snapshots with this HMAC key\n"
+    "                          (docs/security.md)\n"
     "  --seconds N             stop after N s of capture time (default: the whole recording,\n"
     "                          or the scenario's run.duration_s)\n"
     "  --overlapped            run the stages on two threads (frame k+1 segmented while frame\n"
@@ -59,6 +76,9 @@ struct Options {
   std::string source_path;
   std::string config;
   std::string out = "snapshots.bin";
+  bool out_given = false;
+  bool publish = false;
+  std::string key_file;
   double seconds = -1.0;
   bool overlapped = false;
   std::string timing;
@@ -105,6 +125,12 @@ Options parse(int argc, char** argv, bool& help) {
       o.config = take();
     } else if (arg == "--out") {
       o.out = take();
+      o.out_given = true;
+    } else if (arg == "--publish") {
+      if (inline_value) usage_error("--publish takes no value");
+      o.publish = true;
+    } else if (arg == "--key") {
+      o.key_file = take();
     } else if (arg == "--seconds") {
       const std::string s = take();
       std::size_t used = 0;
@@ -129,12 +155,18 @@ Options parse(int argc, char** argv, bool& help) {
   }
   if (o.source_kind.empty()) usage_error("--source is required");
   if (o.out.empty()) usage_error("--out: empty file name");
+  if (!o.key_file.empty() && !o.publish) usage_error("--key needs --publish");
+#if !IMP_HAVE_DDS
+  if (o.publish) usage_error("--publish: this imp was built without DDS (IMP_WITH_DDS=OFF)");
+#endif
+  if (o.publish && !o.out_given) o.out.clear();
   return o;
 }
 
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
-  const auto k = static_cast<std::size_t>(std::clamp(q, 0.0, 1.0) * static_cast<double>(v.size() - 1));
+  const auto k =
+      static_cast<std::size_t>(std::clamp(q, 0.0, 1.0) * static_cast<double>(v.size() - 1));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return v[k];
 }
@@ -143,24 +175,39 @@ double percentile(std::vector<double> v, double q) {
 class Recorder {
  public:
   Recorder(const Options& o, std::int64_t seconds_limit_ns)
-      : writer_(o.out), quiet_(o.quiet), limit_ns_(seconds_limit_ns) {
+      : quiet_(o.quiet), limit_ns_(seconds_limit_ns) {
+    if (!o.out.empty()) writer_ = std::make_unique<host::SnapshotFileWriter>(o.out);
+#if IMP_HAVE_DDS
+    if (o.publish) publisher_ = make_publisher(o);
+#endif
     if (!o.timing.empty()) {
       timing_.open(o.timing);
-      if (!timing_) throw std::runtime_error("--timing: cannot open '" + o.timing + "' for writing");
-      timing_ << "frame,capture_time_ns,segmentation_ms,point_cloud_ms,tracking_ms,patch_ms,"
-                 "snapshot_ms,total_ms,cpu_ms,visible_fraction,residual_mm,tracking,snapshot,error\n";
+      if (!timing_)
+        throw std::runtime_error("--timing: cannot open '" + o.timing + "' for writing");
+      timing_
+          << "frame,capture_time_ns,segmentation_ms,point_cloud_ms,tracking_ms,patch_ms,"
+             "snapshot_ms,total_ms,cpu_ms,visible_fraction,residual_mm,tracking,snapshot,error\n";
     }
   }
 
   void on_output(const host::PipelineOutput& out) {
     if (first_capture_ns_ < 0) first_capture_ns_ = out.capture_time_ns;
-    if (out.topology != nullptr) writer_.write_topology(*out.topology);
-    if (out.snapshot != nullptr) writer_.write_snapshot(*out.snapshot);
+    if (writer_ && out.topology != nullptr) writer_->write_topology(*out.topology);
+    if (writer_ && out.snapshot != nullptr) writer_->write_snapshot(*out.snapshot);
+#if IMP_HAVE_DDS
+    if (publisher_ && out.topology != nullptr) (void)publisher_->publish_topology(*out.topology);
+    if (publisher_ && out.snapshot != nullptr) (void)publisher_->publish_snapshot(*out.snapshot);
+#endif
+    if (out.snapshot != nullptr) ++snapshots_;
     const auto& t = out.times;
     for (int k = 0; k < 7; ++k) {
-      const double v = k == 0 ? t.segmentation_s : k == 1 ? t.point_cloud_s : k == 2 ? t.tracking_s
-                     : k == 3 ? t.patch_s : k == 4 ? t.snapshot_s : k == 5 ? t.total_s()
-                     : t.front_cpu_s + t.back_cpu_s;
+      const double v = k == 0   ? t.segmentation_s
+                       : k == 1 ? t.point_cloud_s
+                       : k == 2 ? t.tracking_s
+                       : k == 3 ? t.patch_s
+                       : k == 4 ? t.snapshot_s
+                       : k == 5 ? t.total_s()
+                                : t.front_cpu_s + t.back_cpu_s;
       stage_ms_[static_cast<std::size_t>(k)].push_back(v * 1e3);
     }
     if (timing_.is_open()) {
@@ -168,15 +215,14 @@ class Recorder {
       std::replace(error.begin(), error.end(), ',', ';');
       std::replace(error.begin(), error.end(), '\n', ' ');
       char line[512];
-      std::snprintf(line, sizeof line, "%llu,%lld,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.4f,%.4f,%.*s,%d,",
-                    static_cast<unsigned long long>(out.frame_sequence),
-                    static_cast<long long>(out.capture_time_ns), t.segmentation_s * 1e3,
-                    t.point_cloud_s * 1e3, t.tracking_s * 1e3, t.patch_s * 1e3,
-                    t.snapshot_s * 1e3, t.total_s() * 1e3,
-                    (t.front_cpu_s + t.back_cpu_s) * 1e3, out.quality.visible_fraction,
-                    out.quality.residual_m * 1e3,
-                    static_cast<int>(host::to_string(out.tracking).size()),
-                    host::to_string(out.tracking).data(), out.snapshot != nullptr ? 1 : 0);
+      std::snprintf(
+          line, sizeof line, "%llu,%lld,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.4f,%.4f,%.*s,%d,",
+          static_cast<unsigned long long>(out.frame_sequence),
+          static_cast<long long>(out.capture_time_ns), t.segmentation_s * 1e3,
+          t.point_cloud_s * 1e3, t.tracking_s * 1e3, t.patch_s * 1e3, t.snapshot_s * 1e3,
+          t.total_s() * 1e3, (t.front_cpu_s + t.back_cpu_s) * 1e3, out.quality.visible_fraction,
+          out.quality.residual_m * 1e3, static_cast<int>(host::to_string(out.tracking).size()),
+          host::to_string(out.tracking).data(), out.snapshot != nullptr ? 1 : 0);
       timing_ << line << error << '\n';
     }
     ++frames_;
@@ -189,8 +235,8 @@ class Recorder {
                    "tracking %.1f ms   ",
                    static_cast<unsigned long long>(frames_),
                    static_cast<double>(out.capture_time_ns - first_capture_ns_) * 1e-9,
-                   static_cast<unsigned long long>(writer_.snapshots()),
-                   percentile(stage_ms_[5], 0.5), percentile(stage_ms_[2], 0.5));
+                   static_cast<unsigned long long>(snapshots_), percentile(stage_ms_[5], 0.5),
+                   percentile(stage_ms_[2], 0.5));
     }
   }
 
@@ -199,18 +245,27 @@ class Recorder {
   }
 
   void finish(const host::PipelineCounters& c) {
-    writer_.close();
+    if (writer_) writer_->close();
     if (timing_.is_open()) {
       timing_.flush();
       if (!timing_) throw std::runtime_error("--timing: write failed");
     }
     if (!quiet_) std::fputc('\n', stderr);
     static const char* names[7] = {"segmentation", "point cloud", "tracking", "patch/DEM",
-                                   "snapshot", "total", "CPU total"};
-    std::fprintf(stderr, "imp host: %llu frames, %llu snapshots (%llu bytes) written\n",
-                 static_cast<unsigned long long>(frames_),
-                 static_cast<unsigned long long>(writer_.snapshots()),
-                 static_cast<unsigned long long>(writer_.bytes()));
+                                   "snapshot",     "total",       "CPU total"};
+    if (writer_) {
+      std::fprintf(stderr, "imp host: %llu frames, %llu snapshots (%llu bytes) written\n",
+                   static_cast<unsigned long long>(frames_),
+                   static_cast<unsigned long long>(writer_->snapshots()),
+                   static_cast<unsigned long long>(writer_->bytes()));
+    } else {
+      std::fprintf(stderr, "imp host: %llu frames, %llu snapshots\n",
+                   static_cast<unsigned long long>(frames_),
+                   static_cast<unsigned long long>(snapshots_));
+    }
+#if IMP_HAVE_DDS
+    if (publisher_) report_target();
+#endif
     std::fprintf(stderr, "  stage          median ms   p99 ms\n");
     for (std::size_t k = 0; k < 7; ++k) {
       std::fprintf(stderr, "  %-13s %9.2f %9.2f\n", names[k], percentile(stage_ms_[k], 0.5),
@@ -231,10 +286,51 @@ class Recorder {
     if (!last_error_.empty()) std::fprintf(stderr, "  last problem: %s\n", last_error_.c_str());
   }
 
-  [[nodiscard]] std::uint64_t snapshots() const { return writer_.snapshots(); }
+  [[nodiscard]] std::uint64_t snapshots() const {
+    return snapshots_;
+  }
 
  private:
-  host::SnapshotFileWriter writer_;
+#if IMP_HAVE_DDS
+  static std::unique_ptr<host::HostPublisher> make_publisher(const Options& o) {
+    if (std::getenv("CYCLONEDDS_URI") == nullptr) {
+      const std::string uri =
+          std::string("file://") + IMP_CLI_SOURCE_DIR + "/protocol/dds/cyclonedds-loopback.xml";
+      ::setenv("CYCLONEDDS_URI", uri.c_str(), 0);
+    }
+    host::PublisherConfig pc;
+    if (!o.key_file.empty()) {
+      std::string error;
+      pc.key = auth::load_key_file(o.key_file, &error);
+      if (!pc.key) throw std::invalid_argument("--key: " + error);
+    }
+    auto pub = std::make_unique<host::HostPublisher>(std::move(pc));
+    if (!o.quiet)
+      std::fprintf(stderr, "imp host: publishing over DDS (CYCLONEDDS_URI %s)\n",
+                   std::getenv("CYCLONEDDS_URI"));
+    if (!pub->wait_for_target(2'000'000'000) && !o.quiet) {
+      std::fprintf(stderr, "imp host: no imp-target matched within 2 s; publishing anyway\n");
+    }
+    return pub;
+  }
+
+  void report_target() {
+    proto::dds::ControllerStatus status{};
+    std::fprintf(stderr, "  published %llu snapshots, %llu publish errors\n",
+                 static_cast<unsigned long long>(publisher_->snapshots_published()),
+                 static_cast<unsigned long long>(publisher_->publish_errors()));
+    if (publisher_->take_status(status)) {
+      std::fprintf(stderr, "  target: tick %llu, mode %u, snapshot age %.1f ms\n",
+                   static_cast<unsigned long long>(status.tick), static_cast<unsigned>(status.mode),
+                   static_cast<double>(status.snapshot_age_ns) * 1e-6);
+    } else {
+      std::fprintf(stderr, "  target: no ControllerStatus received\n");
+    }
+  }
+  std::unique_ptr<host::HostPublisher> publisher_;
+#endif
+  std::unique_ptr<host::SnapshotFileWriter> writer_;
+  std::uint64_t snapshots_ = 0;
   std::ofstream timing_;
   bool quiet_;
   std::int64_t limit_ns_;
@@ -245,6 +341,49 @@ class Recorder {
   std::chrono::steady_clock::time_point last_progress_{};
 };
 
+/// With --publish, frames are handled in real time: frame k waits until its capture time relative
+/// to the first frame has passed, and is re-stamped on this machine's monotonic clock (the clock
+/// imp-target measures snapshot age with on the same PC). A frame that is already late (the
+/// simulator and the pipeline together slower than the camera) is stamped when it became
+/// available, so the snapshot's age on the target stays the true capture-to-use time and the
+/// frame rate drops instead.
+class Pacer {
+ public:
+  explicit Pacer(bool on) : on_(on) {}
+  [[nodiscard]] bool on() const { return on_; }
+  /// The monotonic capture time of a frame captured at `capture_ns` on the source's clock.
+  std::int64_t restamp(std::int64_t capture_ns) {
+    const std::int64_t now = rt::monotonic_ns();
+    if (first_ns_ < 0) {
+      first_ns_ = capture_ns;
+      base_ns_ = now;
+    }
+    ++frames_;
+    const std::int64_t due = base_ns_ + (capture_ns - first_ns_);
+    if (due > now) {
+      rt::sleep_until_ns(due);
+      return last_ns_ = due;
+    }
+    ++late_;
+    return last_ns_ = now;
+  }
+  /// One line for the end of the run (nothing when pacing is off).
+  void report() const {
+    if (!on_ || frames_ < 2) return;
+    std::fprintf(stderr, "  real time: %.1f frames/s handled, %llu of %llu frames late\n",
+                 static_cast<double>(frames_ - 1) * 1e9 / static_cast<double>(last_ns_ - base_ns_),
+                 static_cast<unsigned long long>(late_), static_cast<unsigned long long>(frames_));
+  }
+
+ private:
+  bool on_;
+  std::int64_t first_ns_ = -1;
+  std::int64_t base_ns_ = 0;
+  std::uint64_t late_ = 0;
+  std::uint64_t frames_ = 0;
+  std::int64_t last_ns_ = 0;
+};
+
 int run_host(int argc, char** argv) {
   bool help = false;
   const Options o = parse(argc, argv, help);
@@ -252,38 +391,55 @@ int run_host(int argc, char** argv) {
     std::fputs(kHelp, stdout);
     return 0;
   }
-  const host::PipelineConfig config =
+  host::PipelineConfig config =
       o.config.empty() ? host::PipelineConfig{} : host::load_pipeline_config(o.config);
+  // A published run is a new host session for the target (it re-initialises on the new id):
+  // a fresh id, whatever [pipeline] session_id says (that key is for reproducible files).
+  if (o.publish) config.pipeline.session_id = 0;
 
   if (o.source_kind == "sim") {
     const sim::Scenario scenario = sim::load_scenario(o.source_path);
     const double seconds = o.seconds > 0.0 ? o.seconds : scenario.run.duration_s;
     sim::Simulation simulation(scenario);
     const auto& g = scenario.physics.gravity_m_s2;
-    auto hold = std::make_shared<sim::GravityCompensation>(
-        sim::resolved_urdf_path(scenario.robot), Eigen::Vector3d(g[0], g[1], g[2]));
+    auto hold = std::make_shared<sim::GravityCompensation>(sim::resolved_urdf_path(scenario.robot),
+                                                           Eigen::Vector3d(g[0], g[1], g[2]));
     auto gq = std::make_shared<std::vector<double>>(hold->joint_count());
     simulation.set_torque_source([hold, gq](const sim::World& w, std::span<double> tau) {
       hold->torques(w.joint_positions(), *gq);
-      for (std::size_t j = 0; j < tau.size() && j < gq->size(); ++j) tau[j] += (*gq)[j];
+      for (std::size_t j = 0; j < tau.size() && j < gq->size(); ++j)
+        tau[j] += (*gq)[j];
     });
-    // Publish times on the simulation's virtual clock, like the capture times.
-    host::Pipeline pipeline(config, [&simulation] { return simulation.now_ns(); });
+    // Publish times on the simulation's virtual clock, like the capture times; when publishing,
+    // both on the monotonic clock (real-time pacing).
+    Pacer pacer(o.publish);
+    host::Pipeline pipeline(
+        config, pacer.on() ? host::Pipeline::Clock{}
+                           : host::Pipeline::Clock([&simulation] { return simulation.now_ns(); }));
     Recorder recorder(o, 0);
     struct Sink final : sim::FrameSink {
       host::Pipeline* pipeline = nullptr;
       host::OverlappedPipeline* overlapped = nullptr;
       Recorder* recorder = nullptr;
+      Pacer* pacer = nullptr;
+      host::RgbdFrame restamped;
       void on_frame(const host::RgbdFrame& frame, const sim::FrameGroundTruth&) override {
+        const host::RgbdFrame* f = &frame;
+        if (pacer->on()) {
+          restamped = frame;
+          restamped.capture_time_ns = pacer->restamp(frame.capture_time_ns);
+          f = &restamped;
+        }
         if (overlapped != nullptr) {
-          (void)overlapped->submit(frame);
+          (void)overlapped->submit(*f);
         } else {
-          recorder->on_output(pipeline->process(frame));
+          recorder->on_output(pipeline->process(*f));
         }
       }
     } sink;
     sink.pipeline = &pipeline;
     sink.recorder = &recorder;
+    sink.pacer = &pacer;
     std::unique_ptr<host::OverlappedPipeline> overlapped;
     if (o.overlapped) {
       overlapped = std::make_unique<host::OverlappedPipeline>(
@@ -294,17 +450,20 @@ int run_host(int argc, char** argv) {
     simulation.run_until_ns(std::llround(seconds * 1e9));
     if (overlapped) overlapped->stop();
     recorder.finish(pipeline.counters());
+    pacer.report();
     return recorder.snapshots() > 0 ? 0 : 1;
   }
 
-  // A recording: publish times = the first frame's capture time + elapsed monotonic time.
+  // A recording: publish times = the first frame's capture time + elapsed monotonic time; when
+  // publishing, frames paced in real time and both times on the monotonic clock.
   host::RecordedSequenceSource source(o.source_path);
   std::int64_t base_capture = 0;
   std::int64_t base_mono = 0;
   bool based = false;
-  host::Pipeline pipeline(config, [&] {
-    return base_capture + (host::monotonic_now_ns() - base_mono);
-  });
+  Pacer pacer(o.publish);
+  host::Pipeline pipeline(config, pacer.on() ? host::Pipeline::Clock{} : host::Pipeline::Clock([&] {
+                            return base_capture + (host::monotonic_now_ns() - base_mono);
+                          }));
   Recorder recorder(o, o.seconds > 0.0 ? std::llround(o.seconds * 1e9) : 0);
   std::unique_ptr<host::OverlappedPipeline> overlapped;
   if (o.overlapped) {
@@ -327,6 +486,7 @@ int run_host(int argc, char** argv) {
     if (o.seconds > 0.0 && frame.capture_time_ns - base_capture >= std::llround(o.seconds * 1e9)) {
       break;
     }
+    if (pacer.on()) frame.capture_time_ns = pacer.restamp(frame.capture_time_ns);
     if (overlapped) {
       (void)overlapped->submit(frame);
     } else {
@@ -335,6 +495,7 @@ int run_host(int argc, char** argv) {
   }
   if (overlapped) overlapped->stop();
   recorder.finish(pipeline.counters());
+  pacer.report();
   return recorder.snapshots() > 0 ? 0 : 1;
 }
 

@@ -11,6 +11,7 @@
 
 #include "shared/config/config.hpp"
 #include "target/bus/unix_can_bus.hpp"
+#include "tests/support/concurrency_probe.hpp"
 #include "tests/target/bus/fake_actuator.hpp"
 #include "tests/target/bus/temp_dir.hpp"
 
@@ -412,6 +413,7 @@ TEST(JointBus, APeerThatHangsUpIsReportedAsClosed) {
 }
 
 TEST(JointBus, DrivesActuatorsEmulatedInAnotherProcess) {
+  IMP_SKIP_UNLESS_FORKED_CHILDREN_RUN();
   const test::TempDir dir;
   const std::string path = dir.file("joints.sock");
   auto listener = UnixCanListener::listen(path);

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <string>
 
+#include "tests/support/concurrency_probe.hpp"
 #include "tests/target/bus/temp_dir.hpp"
 
 namespace imp::bus {
@@ -45,17 +46,6 @@ BusStatus receive_within(CanBus& bus, int fd, proto::CanFrame& frame, int timeou
 }
 
 using test::TempDir;
-
-// Under qemu-user (the arm64 test run) the forked child never connects to the parent's listening
-// socket path: the parent reports "no peer connected within 5000 ms" (seen with Debian 12's
-// qemu 7.2; the cause is not analysed). The socketpair cases still run there; these two run in
-// the native build.
-void skip_under_emulator() {
-  if (const char* emu = std::getenv("IMP_TEST_EMULATOR")) {
-    GTEST_SKIP() << "two processes on a Unix socket path do not work under " << emu
-                 << "; this case runs in the native build";
-  }
-}
 
 TEST(UnixCanBus, SocketPairCarriesFramesBothWaysInOrderAndByteForByte) {
   auto pair = UnixCanBus::make_socket_pair();
@@ -189,7 +179,7 @@ TEST(UnixCanBus, ErrorFramesAreDecodedIntoTheCounters) {
 }
 
 TEST(UnixCanBus, CarriesFramesBetweenTwoProcessesOverASocketPath) {
-  skip_under_emulator();
+  IMP_SKIP_UNLESS_FORKED_CHILDREN_RUN();
   TempDir dir;
   const std::string path = dir.file("bus.sock");
   auto listener = UnixCanListener::listen(path);
@@ -233,7 +223,7 @@ TEST(UnixCanBus, CarriesFramesBetweenTwoProcessesOverASocketPath) {
 }
 
 TEST(UnixCanBus, ThePeerProcessDyingIsSeenAsClosed) {
-  skip_under_emulator();
+  IMP_SKIP_UNLESS_FORKED_CHILDREN_RUN();
   TempDir dir;
   const std::string path = dir.file("dies.sock");
   auto listener = UnixCanListener::listen(path);

@@ -33,3 +33,8 @@ imp_benchmark(controller_bench SOURCES controller_bench.cpp
 if(TARGET controller_bench)
   target_compile_definitions(controller_bench PRIVATE IMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# libFuzzer (IMP_FUZZ, clang): the task parser on arbitrary TOML text.
+imp_fuzz(task_config_fuzz SOURCES task_config_fuzz.cpp DEPS imp_controller
+         CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_corpus
+         INSTRUMENT imp_controller imp_control imp_config imp_paths)

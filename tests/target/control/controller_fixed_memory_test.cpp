@@ -1,6 +1,7 @@
-// Fixed memory: 100 000 full controller ticks — snapshot handoffs from a producer thread, a
-// topology swap, every mode (WAIT_TOPOLOGY, TRACKING, STALE, HOLD, TEACH, FAULT) and the fault
-// path with its recovery — allocate nothing and take no lock on the control thread.
+// Fixed memory: 100 000 full controller ticks — snapshot handoffs from a producer thread (or
+// between ticks on the control thread), a topology swap, every mode (WAIT_TOPOLOGY, TRACKING,
+// STALE, HOLD, TEACH, FAULT) and the fault path with its recovery — allocate nothing and take no
+// lock on the control thread.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -11,12 +12,17 @@
 
 #include "shared/paths/path_builders.hpp"
 #include "tests/support/alloc_guard.hpp"
+#include "tests/support/concurrency_probe.hpp"
 #include "tests/target/control/controller_harness.hpp"
 
 namespace imp::control {
 namespace {
 
-TEST(ControllerFixedMemory, HundredThousandTicksThroughEveryModeAllocateNothingAndTakeNoLock) {
+// Where the snapshots come from: another thread (as the DDS listener does on the board), or the
+// control thread itself between ticks (which also proves the offers allocation-free).
+enum class Offers { kFromAnotherThread, kBetweenTicks };
+
+void run_every_mode(Offers offers) {
   ControllerConfig config;
   test::ControllerHarness h(config);
   auto patch2 = test::make_sphere_cap_patch(0.11, 0.045, 0.005, test::kBalloonCenter);
@@ -27,34 +33,43 @@ TEST(ControllerFixedMemory, HundredThousandTicksThroughEveryModeAllocateNothingA
   ASSERT_EQ(h.controller->set_task(task), OfferStatus::kOk);
   h.offer_topology();
 
-  // The producer thread answers snapshot requests (capture time = the virtual clock of the
-  // request) as fast as it can, and one topology-swap request. The control thread never waits
-  // for it: when it lags, the snapshots are older and the modes say so.
+  // A snapshot request is answered with capture time = the virtual clock of the request, and one
+  // topology-swap request. The producer thread answers as fast as it can; the control thread
+  // never waits for it: when it lags, the snapshots are older and the modes say so.
   std::atomic<std::int64_t> request_time{0};
   std::atomic<std::uint64_t> requests{0}, answers{0};
   std::atomic<bool> swap{false}, done{false};
-  std::thread producer([&] {
-    std::uint64_t served = 0;
-    std::uint64_t seq = 0;
-    bool swapped = false;
-    while (!done.load(std::memory_order_acquire)) {
-      const std::uint64_t r = requests.load(std::memory_order_acquire);
-      if (r == served) {
-        std::this_thread::sleep_for(std::chrono::microseconds(50));
-        continue;
-      }
-      if (swap.load(std::memory_order_acquire) && !swapped) {
-        EXPECT_EQ(h.controller->offer_topology(patch2->topology), OfferStatus::kOk);
-        swapped = true;
-      }
-      const test::PatchFixture& p = swapped ? *patch2 : *h.patch;
-      EXPECT_EQ(
-          h.controller->offer_snapshot(p.state, request_time.load(), ++seq, p.topology.session_id),
-          OfferStatus::kOk);
-      served = r;
-      answers.fetch_add(1, std::memory_order_relaxed);
+  std::uint64_t served = 0;
+  std::uint64_t seq = 0;
+  bool swapped = false;
+  auto answer = [&](std::uint64_t r) {
+    if (swap.load(std::memory_order_acquire) && !swapped) {
+      // The topology hand-off validates the new mesh and may allocate: it is the DDS thread's
+      // work, not the tick's (the snapshot offers below stay counted).
+      const test::GuardPause not_the_tick;
+      EXPECT_EQ(h.controller->offer_topology(patch2->topology), OfferStatus::kOk);
+      swapped = true;
     }
-  });
+    const test::PatchFixture& p = swapped ? *patch2 : *h.patch;
+    EXPECT_EQ(
+        h.controller->offer_snapshot(p.state, request_time.load(), ++seq, p.topology.session_id),
+        OfferStatus::kOk);
+    served = r;
+    answers.fetch_add(1, std::memory_order_relaxed);
+  };
+  std::thread producer;
+  if (offers == Offers::kFromAnotherThread) {
+    producer = std::thread([&] {
+      while (!done.load(std::memory_order_acquire)) {
+        const std::uint64_t r = requests.load(std::memory_order_acquire);
+        if (r == served) {
+          std::this_thread::sleep_for(std::chrono::microseconds(50));
+          continue;
+        }
+        answer(r);
+      }
+    });
+  }
 
   constexpr int kTicks = 100'000;
   constexpr int kCycle = 10'000;  // 50 s of virtual time per cycle, 10 cycles
@@ -74,8 +89,9 @@ TEST(ControllerFixedMemory, HundredThousandTicksThroughEveryModeAllocateNothingA
       if (c == 6110) h.controller->request_mode(ModeRequest::kClearFault);
       if (!outage && i % 7 == 0) {
         request_time.store(h.now_ns, std::memory_order_release);
-        requests.fetch_add(1, std::memory_order_acq_rel);
+        const std::uint64_t r = requests.fetch_add(1, std::memory_order_acq_rel) + 1;
         ++snapshot_requests;
+        if (offers == Offers::kBetweenTicks) answer(r);
       }
       ++mode_ticks[static_cast<std::size_t>(h.tick())];
       Telemetry t;
@@ -85,7 +101,7 @@ TEST(ControllerFixedMemory, HundredThousandTicksThroughEveryModeAllocateNothingA
     counts = guard.counts();
   }
   done.store(true, std::memory_order_release);
-  producer.join();
+  if (producer.joinable()) producer.join();
 
   EXPECT_EQ(counts.allocations, 0u);
   EXPECT_EQ(counts.frees, 0u);
@@ -106,6 +122,15 @@ TEST(ControllerFixedMemory, HundredThousandTicksThroughEveryModeAllocateNothingA
     std::printf("  %-14s %llu ticks\n", std::string(to_string(static_cast<Mode>(m))).c_str(),
                 static_cast<unsigned long long>(mode_ticks[m]));
   EXPECT_EQ(h.last().session_id, 2u);
+}
+
+TEST(ControllerFixedMemory, HundredThousandTicksThroughEveryModeWithSnapshotsFromAnotherThread) {
+  IMP_SKIP_UNLESS_THREADS_START();
+  run_every_mode(Offers::kFromAnotherThread);
+}
+
+TEST(ControllerFixedMemory, HundredThousandTicksThroughEveryModeWithSnapshotsBetweenTicks) {
+  run_every_mode(Offers::kBetweenTicks);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 
 #include "shared/config/config.hpp"
 #include "shared/paths/path_builders.hpp"
+#include "tests/support/concurrency_probe.hpp"
 #include "tests/target/control/controller_harness.hpp"
 
 namespace imp::control {
@@ -331,6 +332,7 @@ TEST(ControllerFault, FailedSendsFaultAfterTheConfiguredCount) {
 }
 
 TEST(ControllerTopology, SwapWhileTickingReinitialisesWithoutStoppingTheLoop) {
+  IMP_SKIP_UNLESS_THREADS_START();
   ControllerHarness h(quiet_config());
   start_tracking(h, 1.0);
   // Session 2: a larger sphere (R = 11 cm), offered from another thread while the loop ticks.

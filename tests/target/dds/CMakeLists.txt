@@ -17,39 +17,25 @@ if(NOT IMP_TARGET_ONLY)
   # DDS traffic (a host child process over the loopback configuration): native only.
   imp_test(target_link_test NO_MAIN SOURCES target_link_test.cpp
            DEPS imp_target_link imp_test_link_processes LABELS integration native_only
-           TIMEOUT 120)
+           TIMEOUT 120 RESOURCE_LOCK dds)
   # Two network namespaces joined by veth (root only; skips otherwise).
   imp_test(netns_split_test NO_MAIN SOURCES netns_split_test.cpp
            DEPS imp_target_link imp_test_link_processes LABELS integration native_only
-           TIMEOUT 90)
+           TIMEOUT 90 RESOURCE_LOCK dds)
 endif()
 
 if(NOT IMP_TARGET_ONLY)
   # The link driving a real controller on the fake CAN bus (in-process DDS): native only.
   imp_test(controller_hooks_test SOURCES controller_hooks_test.cpp
            DEPS imp_target_link_controller imp_test_link_processes imp_test_fixtures
-           LABELS integration native_only TIMEOUT 120)
+           LABELS integration native_only TIMEOUT 120 RESOURCE_LOCK dds)
   target_compile_definitions(controller_hooks_test PRIVATE IMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
 # libFuzzer (clang, -DIMP_FUZZ=ON): the sample validators, run as a bounded ctest (label fuzz)
 # from the seed corpus in fuzz_corpus/ (10^5 executions; fails on a crash or sanitizer report).
-if(IMP_FUZZ)
-  add_executable(sample_validation_fuzz sample_validation_fuzz.cpp)
-  target_link_libraries(sample_validation_fuzz PRIVATE imp_link_validation imp_test_link_samples)
-  target_include_directories(sample_validation_fuzz PRIVATE ${PROJECT_SOURCE_DIR})
-  target_compile_options(sample_validation_fuzz PRIVATE -fsanitize=fuzzer,address,undefined
-                         -fno-sanitize-recover=undefined)
-  target_link_options(sample_validation_fuzz PRIVATE -fsanitize=fuzzer,address,undefined)
-  imp_warnings(sample_validation_fuzz)
-  # Coverage and sanitizers inside the code under test too (this build tree is for fuzzing).
-  foreach(lib imp_link_validation imp_shared_dds imp_shared_auth imp_geometry imp_snapshot_codec
-              imp_paths)
-    target_compile_options(${lib} PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
-  endforeach()
-  add_test(NAME sample_validation_fuzz_run
-           COMMAND sample_validation_fuzz -runs=100000 -max_len=4096 -seed=1
-                   ${CMAKE_CURRENT_BINARY_DIR}/fuzz_work ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_corpus)
-  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/fuzz_work)
-  set_tests_properties(sample_validation_fuzz_run PROPERTIES LABELS fuzz TIMEOUT 900)
-endif()
+imp_fuzz(sample_validation_fuzz SOURCES sample_validation_fuzz.cpp
+         DEPS imp_link_validation imp_test_link_samples
+         CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_corpus
+         INSTRUMENT imp_link_validation imp_shared_dds imp_shared_auth imp_geometry
+                    imp_snapshot_codec imp_paths)

@@ -28,6 +28,18 @@ int sh(const std::string& cmd) {
   return rc;
 }
 
+// " reason=count" for every reason rejected more often than in `before`.
+std::string rejections(const imp::link::LinkCounters& c, const imp::link::RejectCounters& before) {
+  std::string out;
+  for (std::size_t r = 0; r < c.rejected.size(); ++r) {
+    if (c.rejected[r] > before[r]) {
+      out += " " + std::string(imp::link::to_string(static_cast<imp::link::RejectReason>(r))) +
+             "=" + std::to_string(c.rejected[r] - before[r]);
+    }
+  }
+  return out;
+}
+
 // ---- the target process: prints READY, LOST <s>, BACK as things happen ----
 int run_split_target() {
   std::atomic<std::uint64_t> snapshots{0};
@@ -47,7 +59,10 @@ int run_split_target() {
     say("FAIL no snapshots");
     return 1;
   }
-  say("READY " + std::to_string(snapshots.load()));
+  // Snapshots that overtake the (reliable) topology at start-up are rightly rejected as
+  // "no topology": DDS orders samples within a topic, not across topics. Count from here on.
+  const imp::link::LinkCounters at_ready = link.counters();
+  say("READY " + std::to_string(snapshots.load()) + rejections(at_ready, {}));
   // The parent brings the link down now.
   const auto t0 = std::chrono::steady_clock::now();
   if (!eventually([&] { return !link.host_alive(); }, 10.0)) {
@@ -62,7 +77,10 @@ int run_split_target() {
     say("FAIL no snapshots after the link came back");
     return 1;
   }
-  say("BACK " + std::to_string(link.counters().rejected_total()));
+  // "BACK <rejected since READY>" and, for a diagnosis, the reason of each.
+  const imp::link::LinkCounters c = link.counters();
+  say("BACK " + std::to_string(c.rejected_total() - at_ready.rejected_total()) +
+      rejections(c, at_ready.rejected));
   link.stop();
   return 0;
 }

@@ -112,7 +112,10 @@ TEST(TargetLink, FollowsAHostProcessSurvivesKillDashNineAndAcceptsANewSession) {
   ASSERT_EQ(rec.sessions().size(), 1U);
   EXPECT_EQ(rec.sessions()[0], 0xA11CEU);
   EXPECT_EQ(rec.last_session.load(), 0xA11CEU);
-  EXPECT_EQ(link.counters().rejected_total(), 0U);
+  // Only snapshots that overtook the first topology (see below) may have been rejected.
+  const LinkCounters first = link.counters();
+  EXPECT_EQ(first.rejected_total(),
+            first.rejected[static_cast<std::size_t>(RejectReason::kNoTopology)]);
 
   // kill -9: no goodbye on the wire; liveliness (lease 0.5 s) and deadline (0.2 s) tell.
   const auto t_kill = Clock::now();
@@ -139,7 +142,14 @@ TEST(TargetLink, FollowsAHostProcessSurvivesKillDashNineAndAcceptsANewSession) {
   const auto sessions = rec.sessions();
   ASSERT_EQ(sessions.size(), 2U);
   EXPECT_EQ(sessions[1], 0xB0BU);
-  EXPECT_EQ(link.counters().rejected_total(), 0U);
+  // The new session's first snapshots may overtake its (reliable) topology — DDS orders samples
+  // within a topic, not across topics — and are then rightly rejected as another session's.
+  // Nothing else may be rejected.
+  const LinkCounters c = link.counters();
+  const std::uint64_t overtaken = c.rejected[static_cast<std::size_t>(RejectReason::kSession)] +
+                                  c.rejected[static_cast<std::size_t>(RejectReason::kNoTopology)];
+  EXPECT_LE(overtaken, 5U);
+  EXPECT_EQ(c.rejected_total() - overtaken, 0U);
   kill_host(host_b);
   link.stop();
   EXPECT_GT(link.counters().status_published, 10U) << "50 Hz status while running";

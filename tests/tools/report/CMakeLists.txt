@@ -3,5 +3,5 @@
 imp_test(report_json_test SOURCES json_test.cpp DEPS imp_report)
 imp_test(report_writer_test SOURCES report_test.cpp DEPS imp_report
          ARGS --gtest_filter=-Report.MakesThePlotsWithMatplotlib)
-imp_test(report_plots_test SOURCES report_test.cpp DEPS imp_report LABELS integration TIMEOUT 180
+imp_test(report_plots_test EXECUTABLE report_writer_test LABELS integration TIMEOUT 180
          ARGS --gtest_filter=Report.MakesThePlotsWithMatplotlib)

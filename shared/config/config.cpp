@@ -1,9 +1,12 @@
 #include "shared/config/config.hpp"
 
+#include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -39,30 +42,205 @@ std::string quote(std::string_view s) {
   return out + "\"";
 }
 
-std::string describe_node(const toml::node& n) {
-  std::ostringstream os;
-  if (auto s = n.as_string()) {
-    os << quote(s->get());
+// A value as it appears in a message. Written here rather than with toml++'s formatter, whose
+// width estimate (toml++ 3.3) converts a negative log10 to size_t for values below 1 — undefined
+// behaviour the fuzzer found.
+void describe_into(const toml::node& n, std::string& out) {
+  if (out.size() > 80) return;
+  if (auto v = n.as_string()) {
+    out += quote(v->get());
+  } else if (auto i = n.as_integer()) {
+    out += std::to_string(i->get());
+  } else if (auto f = n.as_floating_point()) {
+    out += format_number(f->get());
+  } else if (auto b = n.as_boolean()) {
+    out += b->get() ? "true" : "false";
+  } else if (auto a = n.as_array()) {
+    out += '[';
+    for (std::size_t k = 0; k < a->size() && out.size() <= 80; ++k) {
+      if (k > 0) out += ", ";
+      describe_into(*a->get(k), out);
+    }
+    out += ']';
+  } else if (n.is_table()) {
+    out += "{...}";
   } else {
-    n.visit([&os](auto&& v) { os << v; });
+    out += "a date or time";
   }
-  std::string text = os.str();
+}
+
+std::string describe_node(const toml::node& n) {
+  std::string text;
+  describe_into(n, text);
   if (text.size() > 80) text = text.substr(0, 77) + "...";
   return text;
 }
 
+// Whether the table header starting at text[i] == '[' starts every key with a bare-key character
+// or a quote: toml++ 3.3 assumes so (TOML_ASSERT_ASSUME, undefined behaviour in release builds)
+// and meets "[#", "[=", "[a.]" … unchecked (found by task_config_fuzz).
+bool header_keys_start_well(std::string_view text, std::size_t i) {
+  const auto bare = [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' || c == '-';
+  };
+  std::size_t j = i + 1;
+  if (j < text.size() && text[j] == '[') ++j;
+  for (bool first = true;; first = false) {
+    while (j < text.size() && (text[j] == ' ' || text[j] == '\t'))
+      ++j;
+    if (j >= text.size()) return true;  // unterminated: the parser reports it
+    const char c = text[j];
+    if (c == '"' || c == '\'') {
+      ++j;
+      while (j < text.size() && text[j] != c && text[j] != '\n')
+        j += text[j] == '\\' ? 2 : 1;
+      ++j;
+    } else if (bare(c)) {
+      while (j < text.size() && bare(text[j]))
+        ++j;
+    } else {
+      return first && c == ']';  // "[]": the parser's own "blank bare key" error
+    }
+    while (j < text.size() && (text[j] == ' ' || text[j] == '\t'))
+      ++j;
+    if (j >= text.size() || text[j] != '.') return true;
+    ++j;
+  }
+}
+
+// toml++ 3.3 reaches __builtin_unreachable (undefined behaviour) when its whitespace test meets
+// some non-ASCII characters between tokens, and fails an assertion on a NUL in a table header
+// (both found by task_config_fuzz). Non-ASCII text is accepted in comments and strings, where the
+// parser only copies it; control characters nowhere (as the TOML specification says). Either is
+// an error naming the place of the first such byte.
+std::optional<std::string> non_ascii_outside_strings(std::string_view text) {
+  enum class In { kCode, kComment, kBasic, kLiteral, kMultiBasic, kMultiLiteral };
+  constexpr std::string_view kTripleQuote = "\"\"\"";
+  constexpr std::string_view kTripleApostrophe = "'''";
+  In in = In::kCode;
+  std::size_t line = 1, column = 1;
+  bool line_blank = true;  // only blanks so far on this line (a '[' here opens a table header)
+  const auto at = [&](std::size_t i, std::string_view what) {
+    return text.substr(i, what.size()) == what;
+  };
+  const auto escape = [&](std::size_t i) {
+    return text[i] == '\\' && i + 1 < text.size() && text[i + 1] != '\n';
+  };
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    const auto byte = static_cast<unsigned char>(c);
+    const auto place = [&] {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02X", byte);
+      return "byte " + std::string(hex) + " at line " + std::to_string(line) + ", column " +
+             std::to_string(column);
+    };
+    if (byte >= 0x80 && in == In::kCode) {
+      return place() + ": non-ASCII text is accepted only in strings and comments";
+    }
+    // TOML allows no control character but tab (and CR LF line ends) anywhere; toml++ 3.3
+    // trips an assertion on a NUL in a table header, so they are caught here first.
+    if ((byte < 0x20 && c != '\t' && c != '\n' && c != '\r') || byte == 0x7F) {
+      return place() + ": control characters are not allowed in TOML";
+    }
+    std::size_t skip = 0;  // further bytes consumed with this one
+    switch (in) {
+      case In::kCode:
+        if (c == '[' && line_blank && !header_keys_start_well(text, i)) {
+          return "table header at line " + std::to_string(line) + ", column " +
+                 std::to_string(column) + ": expected a key after '[' or '.'";
+        }
+        if (c != ' ' && c != '\t') line_blank = false;
+        if (c == '#') {
+          in = In::kComment;
+        } else if (at(i, kTripleQuote)) {
+          in = In::kMultiBasic;
+          skip = 2;
+        } else if (at(i, kTripleApostrophe)) {
+          in = In::kMultiLiteral;
+          skip = 2;
+        } else if (c == '"') {
+          in = In::kBasic;
+        } else if (c == '\'') {
+          in = In::kLiteral;
+        }
+        break;
+      case In::kComment:
+        if (c == '\n') in = In::kCode;
+        break;
+      case In::kBasic:
+        if (escape(i)) {
+          skip = 1;
+        } else if (c == '"' || c == '\n') {
+          in = In::kCode;
+        }
+        break;
+      case In::kLiteral:
+        if (c == '\'' || c == '\n') in = In::kCode;
+        break;
+      case In::kMultiBasic:
+        if (escape(i)) {
+          skip = 1;
+        } else if (at(i, kTripleQuote)) {
+          in = In::kCode;
+          skip = 2;
+        }
+        break;
+      case In::kMultiLiteral:
+        if (at(i, kTripleApostrophe)) {
+          in = In::kCode;
+          skip = 2;
+        }
+        break;
+    }
+    for (std::size_t k = 0; k <= skip && i + k < text.size(); ++k) {
+      if (text[i + k] == '\n') {
+        ++line;
+        column = 1;
+        line_blank = true;
+      } else {
+        ++column;
+      }
+    }
+    i += skip;
+  }
+  return std::nullopt;
+}
+
+toml::table parse_text(std::string_view text, const std::string& name) {
+  if (auto problem = non_ascii_outside_strings(text)) throw ConfigError({{name, "", "", *problem}});
+  try {
+    return toml::parse(text, name);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(
+        {{name, "", "",
+          "syntax error at line " + std::to_string(e.source().begin.line) + ", column " +
+              std::to_string(e.source().begin.column) + ": " + std::string(e.description())}});
+  }
+}
+
 std::string type_name(const toml::node& n) {
   switch (n.type()) {
-    case toml::node_type::table: return "a table";
-    case toml::node_type::array: return "an array";
-    case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a number";
-    case toml::node_type::boolean: return "a boolean";
-    case toml::node_type::date: return "a date";
-    case toml::node_type::time: return "a time";
-    case toml::node_type::date_time: return "a date-time";
-    default: return "nothing";
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a number";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::date:
+      return "a date";
+    case toml::node_type::time:
+      return "a time";
+    case toml::node_type::date_time:
+      return "a date-time";
+    default:
+      return "nothing";
   }
 }
 
@@ -148,7 +326,8 @@ class Reader final : public Section {
       }
     }
     std::string list;
-    for (auto a : allowed) list += (list.empty() ? "" : ", ") + quote(a);
+    for (auto a : allowed)
+      list += (list.empty() ? "" : ", ") + quote(a);
     issue(key, describe_node(*n), "not one of the accepted values: " + list);
   }
 
@@ -226,8 +405,9 @@ class Reader final : public Section {
     auto a = n->as_array();
     if (!a || !a->is_array_of_tables()) return wrong_type(key, *n, "an array of tables [[...]]");
     if (a->size() > max_count) {
-      issue(key, "", "at most " + std::to_string(max_count) + " entries allowed, found " +
-                         std::to_string(a->size()));
+      issue(key, "",
+            "at most " + std::to_string(max_count) + " entries allowed, found " +
+                std::to_string(a->size()));
       return;
     }
     count = a->size();
@@ -266,8 +446,8 @@ class Reader final : public Section {
                    std::string_view unit) {
     if (!std::isfinite(v) || v < range.min || v > range.max) {
       std::string u = unit.empty() ? "" : " " + std::string(unit);
-      issue(key, describe_node(n), "out of range: expected a finite value in " +
-                                       range_text(range) + u);
+      issue(key, describe_node(n),
+            "out of range: expected a finite value in " + range_text(range) + u);
       return false;
     }
     return true;
@@ -278,7 +458,8 @@ class Reader final : public Section {
     if (n && n->source().begin.line > 0) {
       message += " (line " + std::to_string(n->source().begin.line) + ")";
     }
-    ctx_.issues.push_back({ctx_.file, join_key(prefix_, key), std::move(value), std::move(message)});
+    ctx_.issues.push_back(
+        {ctx_.file, join_key(prefix_, key), std::move(value), std::move(message)});
   }
 
   const toml::table& table_;
@@ -316,14 +497,16 @@ class Writer final : public Section {
               std::string_view doc) override {
     std::string d(doc);
     d += " (one of:";
-    for (auto a : allowed) d += " " + std::string(a);
+    for (auto a : allowed)
+      d += " " + std::string(a);
     d += ")";
     line(key, quote(value), d, "");
   }
   void numbers(std::string_view key, std::span<double> values, Range, std::string_view unit,
                std::string_view doc) override {
     std::string s = "[";
-    for (std::size_t i = 0; i < values.size(); ++i) s += (i ? ", " : "") + toml_number(values[i]);
+    for (std::size_t i = 0; i < values.size(); ++i)
+      s += (i ? ", " : "") + toml_number(values[i]);
     line(key, s + "]", doc, unit);
   }
   void number_list(std::string_view key, std::vector<double>& values, std::size_t, std::size_t,
@@ -378,11 +561,12 @@ class Documenter final : public Section {
   void integer(std::string_view key, std::int64_t& value, IntRange range,
                std::string_view doc) override {
     row(key, "integer", std::to_string(value),
-        "[" + (range.min == std::numeric_limits<std::int64_t>::min() ? std::string("-inf")
-                                                                      : std::to_string(range.min)) +
+        "[" +
+            (range.min == std::numeric_limits<std::int64_t>::min() ? std::string("-inf")
+                                                                   : std::to_string(range.min)) +
             ", " +
             (range.max == std::numeric_limits<std::int64_t>::max() ? std::string("inf")
-                                                                    : std::to_string(range.max)) +
+                                                                   : std::to_string(range.max)) +
             "]",
         "", doc);
   }
@@ -396,20 +580,23 @@ class Documenter final : public Section {
   void choice(std::string_view key, std::string& value, std::span<const std::string_view> allowed,
               std::string_view doc) override {
     std::string list;
-    for (auto a : allowed) list += (list.empty() ? "" : ", ") + std::string("`") + std::string(a) + "`";
+    for (auto a : allowed)
+      list += (list.empty() ? "" : ", ") + std::string("`") + std::string(a) + "`";
     row(key, "choice", quote(value), list, "", doc);
   }
   void numbers(std::string_view key, std::span<double> values, Range range, std::string_view unit,
                std::string_view doc) override {
     std::string s = "[";
-    for (std::size_t i = 0; i < values.size(); ++i) s += (i ? ", " : "") + format_number(values[i]);
+    for (std::size_t i = 0; i < values.size(); ++i)
+      s += (i ? ", " : "") + format_number(values[i]);
     row(key, std::to_string(values.size()) + " numbers", s + "]", range_text(range), unit, doc);
   }
   void number_list(std::string_view key, std::vector<double>& values, std::size_t min_count,
                    std::size_t max_count, Range range, std::string_view unit,
                    std::string_view doc) override {
     std::string s = "[";
-    for (std::size_t i = 0; i < values.size(); ++i) s += (i ? ", " : "") + format_number(values[i]);
+    for (std::size_t i = 0; i < values.size(); ++i)
+      s += (i ? ", " : "") + format_number(values[i]);
     row(key, std::to_string(min_count) + "–" + std::to_string(max_count) + " numbers", s + "]",
         range_text(range), unit, doc);
   }
@@ -466,7 +653,8 @@ std::string Issue::to_string() const {
 
 static std::string join_issues(const std::vector<Issue>& issues) {
   std::string s;
-  for (const auto& i : issues) s += (s.empty() ? "" : "\n") + i.to_string();
+  for (const auto& i : issues)
+    s += (s.empty() ? "" : "\n") + i.to_string();
   return s;
 }
 
@@ -480,31 +668,14 @@ void load_file(const std::string& file, const Body& bind) {
   if (!in) throw ConfigError({{file, "", "", "cannot open the file for reading"}});
   std::stringstream ss;
   ss << in.rdbuf();
-  const std::string text = ss.str();
-  toml::table root;
-  try {
-    root = toml::parse(text, file);
-  } catch (const toml::parse_error& e) {
-    throw ConfigError({{file, "", "",
-                        "syntax error at line " + std::to_string(e.source().begin.line) +
-                            ", column " + std::to_string(e.source().begin.column) + ": " +
-                            std::string(e.description())}});
-  }
+  const toml::table root = parse_text(ss.str(), file);
   bind_table(root, ctx, bind);
 }
 
 void load_string(std::string_view text, std::string_view name, const Body& bind,
                  const std::string& base_dir) {
   Context ctx{std::string(name), base_dir, {}};
-  toml::table root;
-  try {
-    root = toml::parse(text, name);
-  } catch (const toml::parse_error& e) {
-    throw ConfigError({{ctx.file, "", "",
-                        "syntax error at line " + std::to_string(e.source().begin.line) +
-                            ", column " + std::to_string(e.source().begin.column) + ": " +
-                            std::string(e.description())}});
-  }
+  const toml::table root = parse_text(text, ctx.file);
   bind_table(root, ctx, bind);
 }
 

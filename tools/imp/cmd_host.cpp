@@ -198,7 +198,10 @@ class Recorder {
     if (publisher_ && out.topology != nullptr) (void)publisher_->publish_topology(*out.topology);
     if (publisher_ && out.snapshot != nullptr) (void)publisher_->publish_snapshot(*out.snapshot);
 #endif
-    if (out.snapshot != nullptr) ++snapshots_;
+    if (out.snapshot != nullptr) {
+      ++snapshots_;
+      vertices_ = out.snapshot->header.vertex_count;
+    }
     const auto& t = out.times;
     for (int k = 0; k < 7; ++k) {
       const double v = k == 0   ? t.segmentation_s
@@ -319,6 +322,12 @@ class Recorder {
     std::fprintf(stderr, "  published %llu snapshots, %llu publish errors\n",
                  static_cast<unsigned long long>(publisher_->snapshots_published()),
                  static_cast<unsigned long long>(publisher_->publish_errors()));
+    const std::size_t wire = proto::snapshot::wire_size(vertices_);
+    std::fprintf(stderr,
+                 "  snapshot wire size: %zu bytes for %u vertices (%zu bytes per vertex + %zu "
+                 "header)\n",
+                 wire, vertices_, sizeof(proto::snapshot::QuantizedVertex),
+                 wire - vertices_ * sizeof(proto::snapshot::QuantizedVertex));
     if (publisher_->take_status(status)) {
       std::fprintf(stderr, "  target: tick %llu, mode %u, snapshot age %.1f ms\n",
                    static_cast<unsigned long long>(status.tick), static_cast<unsigned>(status.mode),
@@ -331,6 +340,7 @@ class Recorder {
 #endif
   std::unique_ptr<host::SnapshotFileWriter> writer_;
   std::uint64_t snapshots_ = 0;
+  std::uint32_t vertices_ = 0;
   std::ofstream timing_;
   bool quiet_;
   std::int64_t limit_ns_;

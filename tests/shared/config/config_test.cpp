@@ -33,16 +33,20 @@ void bind(Section& s, Camera& c) {
 
 void bind(Section& s, Scenario& sc) {
   s.number("duration", sc.duration_s, {0.0, 3600.0}, "s", "run length");
-  s.table("camera", [&](Section& c) { bind(c, sc.camera); }, "the RGB-D camera");
+  s.table(
+      "camera", [&](Section& c) { bind(c, sc.camera); }, "the RGB-D camera");
   s.table_array(
       "actuator", sc.actuator_count, 8,
-      [&](std::size_t i, Section& a) { a.integer("id", sc.ids[i], {0, 127}, "CAN id"); },
+      [&](std::size_t i, Section& a) {
+        a.integer("id", sc.ids[i], {0, 127}, "CAN id");
+      },
       "one entry per joint");
 }
 
 Scenario load(std::string_view text) {
   Scenario sc;
-  load_string(text, "test.toml", [&](Section& s) { bind(s, sc); }, "/base");
+  load_string(
+      text, "test.toml", [&](Section& s) { bind(s, sc); }, "/base");
   return sc;
 }
 
@@ -124,7 +128,8 @@ TEST(Config, WrongArrayLengthIsAnError) {
 
 TEST(Config, TooManyTableEntriesIsAnError) {
   std::string text;
-  for (int i = 0; i < 9; ++i) text += "[[actuator]]\nid = 1\n";
+  for (int i = 0; i < 9; ++i)
+    text += "[[actuator]]\nid = 1\n";
   EXPECT_NE(error_of(text).find("at most 8 entries"), std::string::npos);
 }
 
@@ -140,6 +145,46 @@ TEST(Config, EveryIssueIsReportedNotOnlyTheFirst) {
 TEST(Config, SyntaxErrorNamesTheLine) {
   const std::string e = error_of("duration = 1\n[camera\n");
   EXPECT_NE(e.find("syntax error at line 2"), std::string::npos) << e;
+}
+
+TEST(Config, NonAsciiTextOutsideStringsAndCommentsIsRejectedWithItsPlace) {
+  // U+00E9 between tokens sent toml++ 3.3 into __builtin_unreachable (found by task_config_fuzz).
+  const std::string e = error_of("duration = 1\n[camera]\nfx = 3 \xC3\xA9\n");
+  EXPECT_NE(e.find("byte 0xC3 at line 3, column 8: non-ASCII text is accepted only in strings "
+                   "and comments"),
+            std::string::npos)
+      << e;
+  // In comments and strings (what to_toml writes: π, °, —) it is fine.
+  EXPECT_EQ(error_of("# \xCF\x80 rad\nduration = 1  # \xC2\xB0\n[camera]\nfx = 3\n"), "");
+  EXPECT_NE(error_of("[camera]\nfx = \"\xC3\xA9\"\n").find("expected a number"), std::string::npos);
+}
+
+TEST(Config, ControlCharactersAreRejectedWithTheirPlace) {
+  // TOML allows none; toml++ 3.3 tripped an assertion on one (found by task_config_fuzz).
+  static constexpr char kText[] = "duration = 1\n[camera]\nfx = \0\n";
+  const std::string e = error_of(std::string(kText, sizeof kText - 1));
+  EXPECT_NE(e.find("byte 0x00 at line 3, column 6: control characters are not allowed"),
+            std::string::npos)
+      << e;
+  EXPECT_EQ(error_of("duration = 1\r\n[camera]\r\n\tfx = 3\r\n"), "") << "tab and CR LF are fine";
+}
+
+TEST(Config, TableHeadersWithoutAKeyAreRejectedBeforeTheParserSeesThem) {
+  // toml++ 3.3 assumes a key follows '[' or '.' in a header (found by task_config_fuzz).
+  for (const char* text : {"[#]\n", "[=1]\n", "[[ ,x]]\n", "[camera.]\n", "[camera. #]\n"}) {
+    EXPECT_NE(error_of(text).find("expected a key after '[' or '.'"), std::string::npos) << text;
+  }
+  EXPECT_EQ(error_of("[ camera ]\nfx = 3\n"), "");
+  EXPECT_EQ(error_of("[\"camera\"]\nfx = 3\n"), "");
+  EXPECT_NE(error_of("[]\n").find("syntax error"), std::string::npos);
+}
+
+TEST(Config, ValuesInMessagesAreWrittenWithoutTheTomlFormatter) {
+  // toml++'s formatter has undefined behaviour for floats below 1; messages print values
+  // themselves: small floats, nested arrays, booleans, tables.
+  const std::string e = error_of("[camera]\nfx = [0.02, [1e-300, true], {a = 1}]\n");
+  EXPECT_NE(e.find("camera.fx = [0.02, [1e-300, true], {...}]"), std::string::npos) << e;
+  EXPECT_NE(e.find("expected a number"), std::string::npos) << e;
 }
 
 TEST(Config, MissingFileIsAClearError) {

@@ -5,6 +5,7 @@
 // significant digits) reads again without an issue.
 #include <cstddef>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <string_view>
 
@@ -39,7 +40,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     config::load_string(written, "written.toml",
                         [&](config::Section& s) { control::bind(s, again); });
-  } catch (const config::ConfigError&) {
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "written configuration does not read back: %s\n%s\n", e.what(),
+                 written.c_str());
     std::abort();  // what to_toml wrote must read back
   }
   return 0;

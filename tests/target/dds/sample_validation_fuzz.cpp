@@ -127,7 +127,11 @@ void mutate(Bytes& in, test::LinkSamples& s) {
         poke_seq(in, t.principal_tangent_scs);
         break;
       case 4:
-        set_len(in, i % 2 ? t.triangles : t.uv_scs);
+        if (i % 2 != 0) {
+          set_len(in, t.triangles);
+        } else {
+          set_len(in, t.uv_scs);
+        }
         break;
       case 5:
         poke(in, &m, 0, offsetof(proto::dds::MeshSnapshot, vertices));

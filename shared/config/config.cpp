@@ -109,11 +109,14 @@ bool header_keys_start_well(std::string_view text, std::size_t i) {
 }
 
 // toml++ 3.3 reaches __builtin_unreachable (undefined behaviour) when its whitespace test meets
-// some non-ASCII characters between tokens, and fails an assertion on a NUL in a table header
-// (both found by task_config_fuzz). Non-ASCII text is accepted in comments and strings, where the
-// parser only copies it; control characters nowhere (as the TOML specification says). Either is
-// an error naming the place of the first such byte.
-std::optional<std::string> non_ascii_outside_strings(std::string_view text) {
+// some non-ASCII characters (U+00A1…U+0499 among them) where it looks for whitespace — between
+// tokens, and in its error paths inside malformed strings — and fails an assertion on a NUL in a
+// table header (all found by task_config_fuzz). Non-ASCII text is therefore accepted in comments
+// only (where the parser skips to the line end; to_toml writes units and symbols there), and
+// control characters nowhere (as the TOML specification says). Either is an error naming the
+// place of the first such byte. The string/comment tracking below follows TOML's rules for
+// basic, literal and multi-line strings.
+std::optional<std::string> non_ascii_outside_comments(std::string_view text) {
   enum class In { kCode, kComment, kBasic, kLiteral, kMultiBasic, kMultiLiteral };
   constexpr std::string_view kTripleQuote = "\"\"\"";
   constexpr std::string_view kTripleApostrophe = "'''";
@@ -135,8 +138,8 @@ std::optional<std::string> non_ascii_outside_strings(std::string_view text) {
       return "byte " + std::string(hex) + " at line " + std::to_string(line) + ", column " +
              std::to_string(column);
     };
-    if (byte >= 0x80 && in == In::kCode) {
-      return place() + ": non-ASCII text is accepted only in strings and comments";
+    if (byte >= 0x80 && in != In::kComment) {
+      return place() + ": non-ASCII text is accepted only in comments";
     }
     // TOML allows no control character but tab (and CR LF line ends) anywhere; toml++ 3.3
     // trips an assertion on a NUL in a table header, so they are caught here first.
@@ -208,7 +211,8 @@ std::optional<std::string> non_ascii_outside_strings(std::string_view text) {
 }
 
 toml::table parse_text(std::string_view text, const std::string& name) {
-  if (auto problem = non_ascii_outside_strings(text)) throw ConfigError({{name, "", "", *problem}});
+  if (auto problem = non_ascii_outside_comments(text))
+    throw ConfigError({{name, "", "", *problem}});
   try {
     return toml::parse(text, name);
   } catch (const toml::parse_error& e) {

@@ -147,16 +147,17 @@ TEST(Config, SyntaxErrorNamesTheLine) {
   EXPECT_NE(e.find("syntax error at line 2"), std::string::npos) << e;
 }
 
-TEST(Config, NonAsciiTextOutsideStringsAndCommentsIsRejectedWithItsPlace) {
+TEST(Config, NonAsciiTextOutsideCommentsIsRejectedWithItsPlace) {
   // U+00E9 between tokens sent toml++ 3.3 into __builtin_unreachable (found by task_config_fuzz).
   const std::string e = error_of("duration = 1\n[camera]\nfx = 3 \xC3\xA9\n");
-  EXPECT_NE(e.find("byte 0xC3 at line 3, column 8: non-ASCII text is accepted only in strings "
-                   "and comments"),
+  EXPECT_NE(e.find("byte 0xC3 at line 3, column 8: non-ASCII text is accepted only in comments"),
             std::string::npos)
       << e;
-  // In comments and strings (what to_toml writes: π, °, —) it is fine.
+  // In comments (where to_toml writes π, °, —) it is fine; in strings it is not (toml++ also
+  // misbehaved on malformed strings holding such characters).
   EXPECT_EQ(error_of("# \xCF\x80 rad\nduration = 1  # \xC2\xB0\n[camera]\nfx = 3\n"), "");
-  EXPECT_NE(error_of("[camera]\nfx = \"\xC3\xA9\"\n").find("expected a number"), std::string::npos);
+  EXPECT_NE(error_of("[camera]\nfx = \"\xC3\xA9\"\n").find("accepted only in comments"),
+            std::string::npos);
 }
 
 TEST(Config, ControlCharactersAreRejectedWithTheirPlace) {

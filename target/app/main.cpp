@@ -223,32 +223,57 @@ double us(std::int64_t ns) {
   return static_cast<double>(ns) * 1e-3;
 }
 
-/// Percentiles of the capture → first-use latencies (exact, nearest rank).
-void print_capture_to_use(std::vector<std::int64_t> v) {
-  if (v.empty()) {
-    std::printf("  capture→use      no snapshot used\n");
-    return;
+/// Capture → first-use latencies in fixed 0.1 ms bins up to 1 s (beyond: the last bin), so a
+/// target that runs for days keeps a constant footprint; the maximum is kept exactly.
+class CaptureToUse {
+ public:
+  static constexpr std::int64_t kBinNs = 100'000;
+  static constexpr std::size_t kBins = 10'001;
+
+  void record(std::int64_t ns) {
+    const auto bin = static_cast<std::size_t>(std::max<std::int64_t>(ns, 0) / kBinNs);
+    ++bins_[std::min(bin, kBins - 1)];
+    ++count_;
+    max_ns_ = std::max(max_ns_, ns);
   }
-  std::sort(v.begin(), v.end());
-  auto q = [&](double p) {
-    const auto rank = static_cast<std::size_t>(std::ceil(p * static_cast<double>(v.size())));
-    return v[std::clamp<std::size_t>(rank, 1, v.size()) - 1];
-  };
-  std::printf(
-      "  capture→use      n=%zu  p50=%.2f ms  p99=%.2f ms  max=%.2f ms (snapshot age at "
-      "its first tick)\n",
-      v.size(), static_cast<double>(q(0.5)) * 1e-6, static_cast<double>(q(0.99)) * 1e-6,
-      static_cast<double>(v.back()) * 1e-6);
-}
+
+  /// Nearest-rank percentiles as bin upper edges (to 0.1 ms; "≥ 1000 ms" in the last bin).
+  void print() const {
+    if (count_ == 0) {
+      std::printf("  capture→use      no snapshot used\n");
+      return;
+    }
+    const auto q = [&](double p) {
+      const auto rank = std::max<std::uint64_t>(
+          1, static_cast<std::uint64_t>(std::ceil(p * static_cast<double>(count_))));
+      std::uint64_t seen = 0;
+      for (std::size_t b = 0; b < kBins; ++b) {
+        seen += bins_[b];
+        if (seen >= rank) return static_cast<double>((b + 1) * kBinNs) * 1e-6;
+      }
+      return static_cast<double>(kBins * kBinNs) * 1e-6;
+    };
+    std::printf(
+        "  capture→use      n=%llu  p50=%.1f ms  p99=%.1f ms  max=%.2f ms (snapshot age at "
+        "its first tick)\n",
+        static_cast<unsigned long long>(count_), q(0.5), q(0.99),
+        static_cast<double>(max_ns_) * 1e-6);
+  }
+
+ private:
+  std::array<std::uint64_t, kBins> bins_{};
+  std::uint64_t count_ = 0;
+  std::int64_t max_ns_ = 0;
+};
 
 /// Tick statistics built from the telemetry records, by whichever thread drains them (this
 /// program's main loop, or the DDS link thread); read by the main loop for its status lines.
 struct TickStats {
   mutable std::mutex mutex;
   rt::Histogram wake, compute;
-  /// Capture time → the first tick that used the snapshot (its age then), exact [ns]. Meaningful
-  /// when host and target share a clock: one PC, or PTP-synchronised.
-  std::vector<std::int64_t> capture_to_use_ns;
+  /// Capture time → the first tick that used the snapshot (its age then). Meaningful when host
+  /// and target share a clock: one PC, or PTP-synchronised.
+  CaptureToUse capture_to_use;
   std::array<std::uint64_t, 6> mode_ticks{};
   control::Telemetry last;
   std::uint64_t records = 0;
@@ -257,7 +282,7 @@ struct TickStats {
     const std::lock_guard<std::mutex> lock(mutex);
     if (t.snapshot_sequence != last.snapshot_sequence && t.snapshot_sequence != 0 &&
         t.snapshot_age_ns >= 0)
-      capture_to_use_ns.push_back(t.snapshot_age_ns);
+      capture_to_use.record(t.snapshot_age_ns);
     if (t.wake_latency_ns >= 0) wake.record(t.wake_latency_ns);
     compute.record(t.compute_ns);
     ++mode_ticks[static_cast<std::size_t>(t.mode)];
@@ -305,9 +330,6 @@ int run(const Options& opt) {
     throw std::invalid_argument("[bus]: " + e);
   if (const std::string e = control::validate(cfg.controller); !e.empty())
     throw std::invalid_argument(e);
-  if (cfg.can == "loopback" && !std::getenv("CYCLONEDDS_URI")) {
-    // No DDS yet; when the link exists it must use the loopback configuration by default.
-  }
 
   const robot::ParseResult parsed = robot::parse_urdf_file(cfg.urdf);
   if (!parsed.model) throw std::invalid_argument(parsed.error);
@@ -462,7 +484,7 @@ int run(const Options& opt) {
               static_cast<unsigned long long>(loop.missed_deadlines()));
   print_hist("wake-up latency", stats.wake);
   print_hist("compute", stats.compute);
-  print_capture_to_use(stats.capture_to_use_ns);
+  stats.capture_to_use.print();
   std::printf("  modes:");
   const auto& mode_ticks = stats.mode_ticks;
   for (std::size_t m = 0; m < mode_ticks.size(); ++m)

@@ -540,7 +540,7 @@ void Controller::record_teach(std::int64_t now_ns) {
     teach_started_ = true;
     teach_start_ns_ = now_ns;
   }
-  (*teach_)[count] = TeachSample{rt::ns_to_s(now_ns - teach_start_ns_), r.uv_scs, r.offset_m};
+  (*teach_)[count] = TeachSample{rt::ns_to_s(now_ns - teach_start_ns_), now_ns, r.uv_scs, r.offset_m};
   teach_count_.store(count + 1, std::memory_order_release);
   ++counters_.teach_samples;
 }
@@ -724,6 +724,8 @@ void Controller::publish(std::int64_t now_ns, std::int64_t wake_ns, std::int64_t
   t.tool_position_m = ws_.T_base_tool.translation();
   t.tool_quaternion_wxyz = quaternion_wxyz(ws_.T_base_tool.rotation());
   t.normal = plan_.normal;
+  t.offset_m = plan_.offset_m;
+  t.path_finished = plan_.path_finished;
   t.contact_force_n = contact_force_n_;
   t.joint_count = static_cast<std::uint8_t>(n_);
   for (std::size_t j = 0; j < n_; ++j) {

@@ -46,6 +46,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <string_view>
 
@@ -182,6 +183,8 @@ struct Telemetry {
   geo::Vec3 tool_position_m = geo::Vec3::Zero();  ///< measured Σe (forward kinematics)
   std::array<double, 4> tool_quaternion_wxyz{1, 0, 0, 0};
   geo::Vec3 normal = geo::Vec3::UnitZ();  ///< shaded surface normal at the path point
+  double offset_m = 0.0;                  ///< the planner's total normal offset d
+  bool path_finished = false;             ///< a non-looping path is past its end
   double contact_force_n = 0.0;           ///< estimated |K_Pt Δp|·n, pressing > 0 [N]
   std::uint8_t joint_count = 0;
   std::array<double, proto::kMaxJoints> q_rad{};
@@ -193,7 +196,8 @@ struct Telemetry {
 
 /// A recorded TEACH sample (SCS, through the inverse map, at the tick's snapshot).
 struct TeachSample {
-  double t_s = 0.0;
+  double t_s = 0.0;          ///< from the first recorded sample
+  std::int64_t at_ns = 0;    ///< the tick's time on the controller's clock
   geo::Vec2 uv_scs = geo::Vec2::Zero();
   double offset_m = 0.0;
 };
@@ -281,6 +285,9 @@ class Controller {
   /// Samples of the last recording (valid while not in TEACH).
   [[nodiscard]] std::size_t teach_sample_count() const {
     return teach_count_.load(std::memory_order_acquire);
+  }
+  [[nodiscard]] std::span<const TeachSample> teach_samples() const {
+    return {teach_->data(), teach_sample_count()};
   }
 
   // ---- inspection (control thread, or any thread while the loop is stopped) ----

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <deque>
 #include <memory>
+#include <span>
 #include <stdexcept>
 
 #include "shared/paths/path.hpp"
@@ -142,6 +143,96 @@ class HostSide final : public sim::FrameSink {
   host::FrontResult front_, free_front_;
 };
 
+/// Uniform inflation: a material point keeps its direction from the centre, so the SCS point
+/// (u, v), made when the radius was `scs_radius_m`, is at this direction at radius `radius_m`.
+Eigen::Vector3d material_point(const Eigen::Vector3d& centre, double radius_m, double scs_radius_m,
+                               const geo::Vec2& uv) {
+  const double theta = uv.norm() / scs_radius_m;
+  const double phi = std::atan2(uv.y(), uv.x());
+  const Eigen::Vector3d dir(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
+                            std::cos(theta));
+  return centre + radius_m * dir;
+}
+
+/// The person of a Demonstration: pulls the tool tip with a spring-damper towards the hand's
+/// point, which starts where the tool is and blends onto the hand path over grab_s.
+class Hand {
+ public:
+  explicit Hand(const Demonstration* demo) : demo_(demo) {}
+
+  /// Before each physics step: the hand's force, and the TEACH/track requests at the ends.
+  void before_step(sim::World& world, control::Controller& controller) {
+    if (demo_ == nullptr) return;
+    const double t = world.now_s() - demo_->start_s;
+    if (t < 0.0 || released_) return;
+    if (!grabbed_) {
+      controller.request_mode(control::ModeRequest::kTeach);
+      grab_from_ = world.tool_pose().translation();
+      grabbed_ = true;
+    }
+    if (t >= demo_->duration_s) {
+      world.set_tool_external_force(Eigen::Vector3d::Zero());
+      controller.request_mode(control::ModeRequest::kTrack);
+      released_ = true;
+      return;
+    }
+    const Eigen::Vector3d on_path = demo_->hand_path(t);
+    const double w = demo_->grab_s > 0.0 ? std::clamp(t / demo_->grab_s, 0.0, 1.0) : 1.0;
+    const double blend = w * w * (3.0 - 2.0 * w);  // smoothstep: no jerk when grabbing
+    const Eigen::Vector3d hand = grab_from_ + blend * (on_path - grab_from_);
+    const Eigen::Vector3d force = demo_->stiffness_n_per_m * (hand - world.tool_pose().translation()) -
+                                  demo_->damping_n_s_per_m * world.tool_velocity();
+    world.set_tool_external_force(force);
+  }
+
+  DemonstrationResult result(const control::Controller& controller, const control::Task& base,
+                             const Eigen::Vector3d& centre, double scs_radius_m,
+                             const sim::World& world) const {
+    DemonstrationResult r;
+    const control::TickCounters& c = controller.counters();
+    r.recorded = c.teach_samples;
+    r.dropped = c.teach_dropped;
+    if (controller.mode() == control::Mode::kTeach) {
+      r.error = "the run ended while still in TEACH";
+      return r;
+    }
+    r.error = controller.teach_to_task(base, r.task);
+    const std::span<const control::TeachSample> rec = controller.teach_samples();
+    if (!rec.empty()) r.recorded_s = rec.back().t_s;
+    if (scs_radius_m <= 0.0) return r;
+    for (const control::TeachSample& ts : rec) {
+      const auto it = std::lower_bound(
+          tool_path.begin(), tool_path.end(), ts.at_ns,
+          [](const ToolAt& a, std::int64_t t) { return a.t_ns < t; });
+      if (it == tool_path.end() || it->t_ns != ts.at_ns) continue;
+      eval::Sample s;
+      s.t_s = 1e-9 * static_cast<double>(ts.at_ns);
+      s.radius_m = world.object_radius_m(s.t_s);
+      s.centre_m = centre;
+      s.uv_m = ts.uv_scs;
+      s.space = eval::Space::kScs;
+      s.offset_m = ts.offset_m;
+      s.material_point_m = material_point(centre, s.radius_m, scs_radius_m, ts.uv_scs);
+      s.poses[static_cast<std::size_t>(eval::Track::kRobot)] =
+          eval::ToolPose{it->pose.translation(), it->pose.rotation().col(2)};
+      r.recording.push_back(std::move(s));
+    }
+    return r;
+  }
+
+  struct ToolAt {
+    std::int64_t t_ns;
+    Eigen::Isometry3d pose;
+  };
+  std::vector<ToolAt> tool_path;  ///< the tool's true pose at every TEACH tick
+
+ private:
+  const Demonstration* demo_;
+  bool grabbed_ = false;
+  bool released_ = false;
+  Eigen::Vector3d grab_from_ = Eigen::Vector3d::Zero();
+};
+
 }  // namespace
 
 host::PipelineConfig pipeline_for(const sim::Scenario& scenario, host::PipelineConfig base) {
@@ -181,11 +272,18 @@ ExperimentResult run_experiment(const sim::Scenario& scenario, const TaskSpec& t
                                 const host::PipelineConfig& pipeline_config,
                                 const control::ControllerConfig& controller_config,
                                 const ExperimentOptions& options) {
+  return run_experiment(scenario, build_task(task_spec), pipeline_config, controller_config,
+                        options);
+}
+
+ExperimentResult run_experiment(const sim::Scenario& scenario, const control::Task& task,
+                                const host::PipelineConfig& pipeline_config,
+                                const control::ControllerConfig& controller_config,
+                                const ExperimentOptions& options) {
   const auto wall0 = SteadyClock::now();
   ExperimentResult result;
   result.scenario_name = scenario.name;
   const double duration_s = options.duration_s >= 0.0 ? options.duration_s : scenario.run.duration_s;
-  const control::Task task = build_task(task_spec);
 
   // The target: robot model, CAN bus to the simulated actuators, controller.
   robot::ParseResult parsed = robot::parse_urdf_file(sim::resolved_urdf_path(scenario.robot));
@@ -223,7 +321,9 @@ ExperimentResult run_experiment(const sim::Scenario& scenario, const TaskSpec& t
   std::int64_t next_progress_ns = 1'000'000'000;
   std::vector<double> tick_compute_s;
   control::Telemetry tm;
+  Hand hand(options.demonstration);
   while (simulation.now_ns() < end_ns) {
+    hand.before_step(simulation.world(), controller);
     if (!simulation.step()) throw std::runtime_error("the CAN bus to the actuators closed");
     const std::int64_t now = simulation.now_ns();
     if (now < next_tick_ns) continue;
@@ -248,9 +348,10 @@ ExperimentResult run_experiment(const sim::Scenario& scenario, const TaskSpec& t
       const double t_s = 1e-9 * static_cast<double>(tm.now_ns);
       const Eigen::Isometry3d tool = simulation.world().tool_pose();
       const sim::ContactState& contact = simulation.world().contact();
-      const double offset = task.offset.at(tm.path_time_s);
+      const double offset = tm.offset_m;
       result.max_contact_force_n = std::max(result.max_contact_force_n, contact.force_n);
-      if (tm.mode != control::Mode::kTracking || tm.blending) continue;
+      if (tm.mode == control::Mode::kTeach) hand.tool_path.push_back({tm.now_ns, tool});
+      if (tm.mode != control::Mode::kTracking || tm.blending || tm.path_finished) continue;
       result.force.push_back({t_s, offset, contact.force_n, contact.in_contact});
 
       eval::Sample s;
@@ -261,12 +362,7 @@ ExperimentResult run_experiment(const sim::Scenario& scenario, const TaskSpec& t
       s.space = task.space == geo::Space::kDcs ? eval::Space::kDcs : eval::Space::kScs;
       s.offset_m = offset;
       if (task.space == geo::Space::kScs && host.scs_radius_m > 0.0) {
-        // Uniform inflation: a material point keeps its direction from the centre.
-        const double theta = tm.canonical.norm() / host.scs_radius_m;
-        const double phi = std::atan2(tm.canonical.y(), tm.canonical.x());
-        const Eigen::Vector3d dir(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
-                                  std::cos(theta));
-        s.material_point_m = centre + s.radius_m * dir;
+        s.material_point_m = material_point(centre, s.radius_m, host.scs_radius_m, tm.canonical);
       }
       s.poses[static_cast<std::size_t>(eval::Track::kImp)] =
           eval::ToolPose{tm.planned_position_m, tool_axis(tm.desired_quaternion_wxyz)};
@@ -308,6 +404,10 @@ ExperimentResult run_experiment(const sim::Scenario& scenario, const TaskSpec& t
   result.tick_compute = summarize(tick_compute_s);
   result.mean_visible_fraction =
       host.visible_count == 0 ? 0.0 : host.visible_sum / static_cast<double>(host.visible_count);
+  if (options.demonstration != nullptr) {
+    result.demonstration = hand.result(controller, task, centre, host.scs_radius_m,
+                                       simulation.world());
+  }
   result.wall_s = seconds_since(wall0);
   return result;
 }

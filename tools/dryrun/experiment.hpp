@@ -16,8 +16,11 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include <Eigen/Core>
 
 #include "host/pipeline/pipeline.hpp"
 #include "host/pipeline/pipeline_config.hpp"
@@ -29,11 +32,41 @@
 
 namespace imp::dryrun {
 
+/// A person guiding the arm in TEACH mode (the demonstration of the paper's Table III): a
+/// spring-damper from the person's hand to the tool tip, the hand moving along a path over the
+/// object. At `start_s` the controller is asked for TEACH (gravity compensation only, the tool
+/// path recorded in the SCS through the inverse map); at start_s + duration_s the hand lets go
+/// and the controller is asked to track again.
+struct Demonstration {
+  double start_s = 3.0;
+  double duration_s = 16.0;
+  double grab_s = 1.5;  ///< the hand's point blends from the tool onto the path over this time
+  double stiffness_n_per_m = 150.0;
+  double damping_n_s_per_m = 10.0;
+  /// Where the hand pulls the tool, base frame [m], at time t from start_s.
+  std::function<Eigen::Vector3d(double)> hand_path;
+};
+
+/// What a demonstration recorded.
+struct DemonstrationResult {
+  std::string error;  ///< empty: `task` holds the recording
+  control::Task task;  ///< the recording as an SCS timed polyline (Controller::teach_to_task)
+  std::size_t recorded = 0;
+  std::size_t dropped = 0;
+  double recorded_s = 0.0;  ///< time span of the recording
+  /// One sample per recorded point: its (u, v, d) as the canonical point, with the tool's true
+  /// pose at that tick as the Robot track. Evaluated like a run, it gives the recording error
+  /// (the recorded SCS point mapped back on the true surface against where the tool was).
+  std::vector<eval::Sample> recording;
+};
+
 struct ExperimentOptions {
   double duration_s = -1.0;       ///< simulated seconds; < 0: the scenario's run.duration_s
   double host_latency_s = 0.040;  ///< modelled capture → snapshot-in-use latency [s]
   bool baselines = true;          ///< also run DVP (robot-free render) and DVPO
   std::string log_dir;            ///< simulator ground-truth log (empty: none)
+  /// Non-null: run this demonstration in TEACH mode (the task is followed before and after).
+  const Demonstration* demonstration = nullptr;
   /// Called about once per simulated second with (t, duration).
   std::function<void(double, double)> progress;
 };
@@ -63,11 +96,19 @@ struct ExperimentResult {
   TimingSummary segmentation_time, tracking_time;
   TimingSummary tick_compute;               ///< controller tick compute time (wall)
   double mean_visible_fraction = 0.0;       ///< tracker's visible fraction of the patch
+  std::optional<DemonstrationResult> demonstration;  ///< with options.demonstration
 };
 
 /// Runs one experiment. @throws std::runtime_error / config::ConfigError on an unusable set-up.
 [[nodiscard]] ExperimentResult run_experiment(const sim::Scenario& scenario,
                                               const TaskSpec& task,
+                                              const host::PipelineConfig& pipeline,
+                                              const control::ControllerConfig& controller,
+                                              const ExperimentOptions& options);
+/// The same with a controller task built elsewhere (a TEACH recording replayed). Samples are
+/// taken only while the path runs (not after a non-looping path's end).
+[[nodiscard]] ExperimentResult run_experiment(const sim::Scenario& scenario,
+                                              const control::Task& task,
                                               const host::PipelineConfig& pipeline,
                                               const control::ControllerConfig& controller,
                                               const ExperimentOptions& options);

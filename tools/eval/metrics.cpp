@@ -101,6 +101,7 @@ void StatsAccumulator::add(double e) {
   const double delta = e - mean_;
   mean_ += delta / static_cast<double>(n_);
   m2_ += delta * (e - mean_);
+  max_abs_ = std::max(max_abs_, std::abs(e));
 }
 
 ErrorStats StatsAccumulator::stats() const {
@@ -108,6 +109,7 @@ ErrorStats StatsAccumulator::stats() const {
   s.count = n_;
   if (n_ == 0) return s;
   s.mean = mean_;
+  s.max_abs = max_abs_;
   const double var = std::max(0.0, m2_ / static_cast<double>(n_));
   s.std = std::sqrt(var);
   s.rmse = std::sqrt(mean_ * mean_ + var);

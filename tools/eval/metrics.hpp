@@ -107,6 +107,7 @@ struct ErrorStats {
   double rmse = 0.0;
   double mean = 0.0;
   double std = 0.0;
+  double max_abs = 0.0;  ///< largest |error|
 };
 
 /// Accumulates errors one at a time (no storage).
@@ -119,6 +120,7 @@ class StatsAccumulator {
   std::size_t n_ = 0;
   double mean_ = 0.0;
   double m2_ = 0.0;  // Welford
+  double max_abs_ = 0.0;
 };
 
 /// The four quantities of a track: r [m], θ, φ, α or β [rad].

@@ -1,14 +1,19 @@
 // `imp eval`: the paper's experiments reproduced in simulation (`imp eval paper`), or any
 // scenario evaluated the same way (`imp eval --scenario FILE`). Every run is an in-process dry
 // run on the virtual clock (tools/dryrun/experiment.hpp).
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
+#include <memory>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "host/pipeline/pipeline_config.hpp"
+#include "tools/dryrun/batch.hpp"
 #include "tools/dryrun/experiment.hpp"
 #include "tools/dryrun/run_report.hpp"
 #include "tools/dryrun/task_spec.hpp"
@@ -31,6 +36,9 @@ constexpr const char* kHelp =
     "            and 11 cm) and the breathing one (0.25 and 0.5 Hz): IMP, DVP, DVPO, Robot\n"
     "  Table II  a circle in the SCS (material points tracked) while breathing at 0.25/0.5 Hz:\n"
     "            tool minus material point per axis\n"
+    "  Table III a figure of eight demonstrated in TEACH mode by a simulated person (a spring\n"
+    "            on the tool) over the still R = 11 cm balloon, recorded in the SCS, replayed on\n"
+    "            R = 10 cm and while breathing at 0.25 and 0.5 Hz: IMP and Robot\n"
     "  Fig. 12   the offset ramped from +1 cm down to -6 cm on the still R_min and R_max balloon\n"
     "            and while breathing, at two stiffness levels: the contact force\n"
     "Prints every table beside the paper's figures and the goals of DESIGN.md section 9, and\n"
@@ -40,8 +48,11 @@ constexpr const char* kHelp =
     "options:\n"
     "  --out DIR          report folder (default: eval-report)\n"
     "  --seconds N        simulated seconds per run (default: 20; Fig. 12 runs: 18)\n"
-    "  --only LIST        paper: comma-separated parts to run: table1,table2,fig12\n"
+    "  --only LIST        paper: comma-separated parts to run: table1,table2,table3,fig12\n"
     "  --pipeline FILE    host pipeline TOML (default tools/dryrun/pipeline.toml)\n"
+    "  --jobs N           paper: runs at a time, each on its own thread (default: the online\n"
+    "                     CPUs, at most 4; every run is deterministic, so N changes only the\n"
+    "                     wall time)\n"
     "  --json             print results.json to stdout instead of the tables\n"
     "  --no-plots         no PNG plots\n"
     "  --quiet            no progress lines\n"
@@ -69,30 +80,114 @@ struct Runner {
   control::ControllerConfig controller;
   double seconds = 20.0;
   bool quiet = false;
-  int index = 0;
-  int total = 0;
-
-  dryrun::ExperimentResult run(const sim::Scenario& scenario, const dryrun::TaskSpec& task,
-                               const char* what, bool baselines, double run_seconds) {
-    ++index;
-    dryrun::ExperimentOptions options;
-    options.duration_s = run_seconds;
-    options.baselines = baselines;
-    if (!quiet) {
-      const int i = index, n = total;
-      const std::string label = std::string(what) + " " + scenario.name;
-      options.progress = [i, n, label](double t, double d) {
-        std::fprintf(stderr, "\rimp eval: run %d/%d %-40s %5.1f / %.1f s", i, n, label.c_str(),
-                     t, d);
-        std::fflush(stderr);
-      };
-    }
-    dryrun::ExperimentResult r =
-        dryrun::run_experiment(scenario, task, pipeline, controller, options);
-    if (!quiet) std::fputs("\n", stderr);
-    return r;
-  }
+  int workers = dryrun::default_batch_workers();
 };
+
+/// One run of the paper's evaluation. `store` receives the result (one call at a time).
+dryrun::BatchJob make_job(const sim::Scenario& scenario, const control::Task& task,
+                          const std::string& what, bool baselines, double seconds,
+                          std::function<void(dryrun::ExperimentResult&&)> store) {
+  dryrun::BatchJob job;
+  job.label = what + " " + scenario.name;
+  job.scenario = scenario;
+  job.task = task;
+  job.baselines = baselines;
+  job.seconds = seconds;
+  job.done = [store = std::move(store)](dryrun::ExperimentResult&& r) {
+    store(std::move(r));
+    return std::vector<dryrun::BatchJob>{};
+  };
+  return job;
+}
+
+/// Table III, the demonstration: a person guides the arm in TEACH mode over the still
+/// R = 11 cm balloon along a three-petal loop around the pole at +3 cm (a spring-damper hand;
+/// the controller records the tool path in the SCS through the inverse map). When it is done,
+/// its recording, as an SCS task, is replayed on the still R = 10 cm balloon and while
+/// breathing at 0.25 and 0.5 Hz (the follow-up jobs). Results go to `paper`, `table3_text`.
+dryrun::BatchJob table3_job(const sim::Scenario& base, report::PaperReport& paper,
+                            std::string& table3_text) {
+  const sim::Scenario demo_scene = condition_scenario(base, 0.11, 0.0);
+  const Eigen::Vector3d centre(base.object.center_base_m[0], base.object.center_base_m[1],
+                               base.object.center_base_m[2]);
+  const double radius = demo_scene.object.still_radius_m, offset = 0.03;
+  auto demo = std::make_shared<dryrun::Demonstration>();
+  demo->start_s = 3.0;
+  demo->duration_s = 16.0;
+  // Geodesic polar coordinates about the pole: ρ between 1.5 and 3.5 cm, three petals, one
+  // turn in 16 s (about 1.3 cm/s), starting where the hold task below puts the tool.
+  const double w = 2.0 * std::numbers::pi / demo->duration_s;
+  demo->hand_path = [=](double t) {
+    const double rho = 0.025 + 0.010 * std::sin(3.0 * w * t), psi = w * t;
+    const double theta = rho / radius;
+    const Eigen::Vector3d dir(std::sin(theta) * std::cos(psi), std::sin(theta) * std::sin(psi),
+                              std::cos(theta));
+    return Eigen::Vector3d(centre + (radius + offset) * dir);
+  };
+  // Before the demonstration the controller holds the tool over the loop's start point (a
+  // circle so slow that it does not move): the person takes the arm from there.
+  dryrun::TaskSpec hold;
+  hold.radius_m = 0.025;
+  hold.lap_time_s = 600.0;
+  hold.offset_m = offset;
+
+  dryrun::BatchJob job;
+  job.label = "Table III demonstration " + demo_scene.name;
+  job.scenario = demo_scene;
+  job.task = dryrun::build_task(hold);
+  job.seconds = demo->start_s + demo->duration_s + 0.5;
+  job.demonstration = demo;
+  job.done = [base, demo, demo_scene, &paper, &table3_text](dryrun::ExperimentResult&& r) {
+    std::vector<dryrun::BatchJob> replays;
+    const dryrun::DemonstrationResult& rec = *r.demonstration;
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "demonstration on %s: %zu points recorded over %.1f s (%zu dropped)%s%s\n",
+                  demo_scene.name.c_str(), rec.recorded, rec.recorded_s, rec.dropped,
+                  rec.error.empty() ? "" : "; ", rec.error.c_str());
+    table3_text = line;
+    std::string notes =
+        "Table III: the demonstration is made by a simulated person: a spring-damper (" +
+        std::to_string(static_cast<int>(demo->stiffness_n_per_m)) +
+        " N/m) from the hand to the tool tip, the hand moving along a three-petal loop around "
+        "the pole (geodesic radius 1.5–3.5 cm, one turn in 16 s) at +3 cm over the still "
+        "R = 11 cm balloon, while the controller is in TEACH (gravity compensation only) and "
+        "records the tool path in the SCS. The recording is replayed as an SCS task on each "
+        "column's balloon (whose SCS is made at its own first frame); the errors are those of "
+        "Table I (IMP: the planned pose, Robot: the arm) against the recorded point's material "
+        "point at the recorded offset.\n\n";
+    if (!rec.recording.empty()) {
+      const eval::RunMetrics m = eval::evaluate_run(rec.recording);
+      const eval::TrackMetrics& t = m.track(eval::Track::kRobot);
+      std::snprintf(line, sizeof line,
+                    "recording error (recorded SCS point mapped back on the true surface vs the "
+                    "tool's true position, %zu points): r RMSE %.3f cm (max %.3f), θ RMSE %.3f "
+                    "(max %.3f), φ RMSE %.3f (max %.3f) ×10⁻² rad\n",
+                    t.r_m.count, 100.0 * t.r_m.rmse, 100.0 * t.r_m.max_abs,
+                    100.0 * t.theta_rad.rmse, 100.0 * t.theta_rad.max_abs,
+                    100.0 * t.phi_rad.rmse, 100.0 * t.phi_rad.max_abs);
+      table3_text += line;
+      notes += std::string("The ") + line + "\n";
+    }
+    if (!rec.error.empty()) {
+      notes += "The demonstration gave no task (" + rec.error + "): the replays were not run.\n";
+      paper.notes_markdown += notes;
+      table3_text += "replays not run: " + rec.error + "\n";
+      return replays;
+    }
+    paper.notes_markdown += notes;
+    for (std::size_t c = 0; c < eval::paper::kTable3Conditions; ++c) {
+      const auto& col = eval::paper::kTable3Columns[c];
+      replays.push_back(make_job(condition_scenario(base, col.still_radius_m, col.frequency_hz),
+                                 rec.task, "Table III replay", false, 2.0 + rec.recorded_s,
+                                 [&paper, c](dryrun::ExperimentResult&& rr) {
+                                   paper.table3.conditions[c] = eval::evaluate_run(rr.samples);
+                                 }));
+    }
+    return replays;
+  };
+  return job;
+}
 
 int run_paper(const std::vector<std::string>& parts, Runner& runner, const std::string& out_dir,
               bool json, bool plots) {
@@ -105,81 +200,119 @@ int run_paper(const std::vector<std::string>& parts, Runner& runner, const std::
   };
   const sim::Scenario base = sim::load_scenario(source_file("tools/scenarios/default.toml"));
   report::PaperReport paper;
-  runner.total = (want("table1") ? 8 : 0) + (want("table2") ? 2 : 0) + (want("fig12") ? 8 : 0);
-  if (runner.total == 0) throw std::invalid_argument("--only: nothing to run (table1,table2,fig12)");
-  report::Json runs = report::Json::array();
+  const int total = (want("table1") ? 8 : 0) + (want("table2") ? 2 : 0) +
+                    (want("table3") ? 4 : 0) + (want("fig12") ? 8 : 0);
+  if (total == 0) {
+    throw std::invalid_argument("--only: nothing to run (table1,table2,table3,fig12)");
+  }
+  std::string table3_text = "not run\n";
+  std::vector<dryrun::BatchJob> jobs;
 
+  // The demonstration first: its replays follow it.
+  if (want("table3")) jobs.push_back(table3_job(base, paper, table3_text));
   if (want("table1")) {
     for (std::size_t c = 0; c < eval::paper::kTable1Conditions; ++c) {
       const auto& col = eval::paper::kTable1Columns[c];
-      const sim::Scenario sc = condition_scenario(base, col.still_radius_m, col.frequency_hz);
       dryrun::TaskSpec task;
       task.kind = col.path == eval::paper::PathKind::kCircle ? dryrun::PathKind::kCircle
                                                              : dryrun::PathKind::kCombined;
-      const dryrun::ExperimentResult r = runner.run(sc, task, col.label, true, runner.seconds);
-      paper.table1.conditions[c] = eval::evaluate_run(r.samples);
-      report::Json j = report::Json::object();
-      j.set("condition", col.key);
-      j.set("wall_s", r.wall_s);
-      j.set("evaluated_ticks", r.samples.size());
-      runs.push(std::move(j));
+      jobs.push_back(make_job(condition_scenario(base, col.still_radius_m, col.frequency_hz),
+                              dryrun::build_task(task), col.label, true, runner.seconds,
+                              [&paper, c](dryrun::ExperimentResult&& r) {
+                                paper.table1.conditions[c] = eval::evaluate_run(r.samples);
+                              }));
     }
   }
   if (want("table2")) {
     for (std::size_t c = 0; c < eval::paper::kTable2Conditions; ++c) {
       const auto& col = eval::paper::kTable2Columns[c];
-      const sim::Scenario sc = condition_scenario(base, 0.0, col.frequency_hz);
       dryrun::TaskSpec task;
       task.space = geo::Space::kScs;
-      const dryrun::ExperimentResult r = runner.run(sc, task, col.label, false, runner.seconds);
-      paper.table2.conditions[c] = eval::evaluate_point_tracking(r.samples, eval::Track::kRobot);
+      jobs.push_back(make_job(condition_scenario(base, 0.0, col.frequency_hz),
+                              dryrun::build_task(task), col.label, false, runner.seconds,
+                              [&paper, c](dryrun::ExperimentResult&& r) {
+                                paper.table2.conditions[c] =
+                                    eval::evaluate_point_tracking(r.samples, eval::Track::kRobot);
+                              }));
     }
   }
+  // Fig. 12: per stiffness level, the still R_min and R_max runs and the two breathing ones.
+  const double stiffness[2] = {300.0, 600.0};
+  const double frequencies[2] = {0.25, 0.5};
+  std::vector<eval::ForceSample> force[2][4];
   if (want("fig12")) {
-    const double still_min = base.object.r_min_m, still_max = base.object.r_max_m;
     const double fig_seconds = std::min(runner.seconds, 18.0);
-    const double stiffness[2] = {300.0, 600.0};
-    for (double kz : stiffness) {
+    for (int k = 0; k < 2; ++k) {
       dryrun::TaskSpec task;
       task.offset_m = 0.01;
       task.ramp_rate_m_per_s = -0.005;
       task.ramp_delay_s = 2.0;
       task.ramp_min_m = -0.06;
-      task.gains.k_translation_n_per_m.z() = kz;
+      task.gains.k_translation_n_per_m.z() = stiffness[k];
+      const control::Task t = dryrun::build_task(task);
+      const sim::Scenario scenes[4] = {condition_scenario(base, base.object.r_min_m, 0.0),
+                                       condition_scenario(base, base.object.r_max_m, 0.0),
+                                       condition_scenario(base, 0.0, frequencies[0]),
+                                       condition_scenario(base, 0.0, frequencies[1])};
+      for (int i = 0; i < 4; ++i) {
+        jobs.push_back(make_job(scenes[i], t, "Fig. 12", false, fig_seconds,
+                                [&force, k, i](dryrun::ExperimentResult&& r) {
+                                  force[k][i] = std::move(r.force);
+                                }));
+      }
+    }
+  }
+
+  dryrun::BatchOptions batch;
+  batch.workers = runner.workers;
+  batch.expected_jobs = total;
+  batch.progress = !runner.quiet;
+  const auto wall0 = std::chrono::steady_clock::now();
+  dryrun::run_batch(std::move(jobs), runner.pipeline, runner.controller, batch);
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+
+  if (want("fig12")) {
+    const double limit = runner.controller.safety.contact_force_limit_n;
+    for (int k = 0; k < 2; ++k) {
       report::ForcePanel panel;
       char title[64];
-      std::snprintf(title, sizeof title, "k_z = %.0f N/m", kz);
+      std::snprintf(title, sizeof title, "k_z = %.0f N/m", stiffness[k]);
       panel.title = title;
-      panel.still_rmin = runner.run(condition_scenario(base, still_min, 0.0), task, "Fig. 12", false, fig_seconds).force;
-      panel.still_rmax = runner.run(condition_scenario(base, still_max, 0.0), task, "Fig. 12", false, fig_seconds).force;
-      for (double f : {0.25, 0.5}) {
-        panel.deforming.push_back(
-            runner.run(condition_scenario(base, 0.0, f), task, "Fig. 12", false, fig_seconds).force);
-        panel.deforming_labels.push_back(f == 0.25 ? "0.25 Hz" : "0.5 Hz");
+      panel.still_rmin = std::move(force[k][0]);
+      panel.still_rmax = std::move(force[k][1]);
+      for (int f = 0; f < 2; ++f) {
+        panel.deforming.push_back(std::move(force[k][2 + f]));
+        panel.deforming_labels.push_back(f == 0 ? "0.25 Hz" : "0.5 Hz");
         panel.results.push_back(eval::check_force_band(panel.still_rmin, panel.still_rmax,
-                                                       panel.deforming.back(),
-                                                       runner.controller.safety.contact_force_limit_n,
-                                                       0.25));
+                                                       panel.deforming.back(), limit, 0.25));
         paper.goals.push_back(eval::paper::check_force_goal(
-            panel.results.back(), (std::string(title) + " " + panel.deforming_labels.back()).c_str()));
+            panel.results.back(),
+            (std::string(title) + " " + panel.deforming_labels.back()).c_str()));
       }
       paper.force.push_back(std::move(panel));
     }
-    paper.force_limit_n = runner.controller.safety.contact_force_limit_n;
+    paper.force_limit_n = limit;
   }
   for (auto& g : eval::paper::check_table1_goals(paper.table1)) paper.goals.push_back(g);
   for (auto& g : eval::paper::check_table2_goals(paper.table2)) paper.goals.push_back(g);
-  paper.notes_markdown =
-      "Table III (a TEACH demonstration replayed) is not reproduced by `imp eval paper` yet: the "
-      "simulator has no simulated human to guide the arm in TEACH mode.\n";
+  if (want("table3")) {
+    for (auto& g : eval::paper::check_table3_goals(paper.table3)) paper.goals.push_back(g);
+    table3_text += eval::paper::format_table3(paper.table3);
+  }
+  char timing[160];
+  std::snprintf(timing, sizeof timing, "%d runs in %.0f s wall on %d worker thread%s\n", total,
+                wall_s, runner.workers, runner.workers == 1 ? "" : "s");
+  paper.notes_markdown += timing;
 
   report::PlotOptions po;
   po.enabled = plots;
   const report::ReportFiles files = report::write_paper_report(out_dir, paper, po);
   std::string text = "Table I (simulated [paper]):\n" + eval::paper::format_table1(paper.table1) +
                      "\nTable II (simulated [paper]):\n" + eval::paper::format_table2(paper.table2) +
+                     "\nTable III (simulated [paper]):\n" + table3_text +
                      "\nGoals (DESIGN.md section 9):\n" + eval::paper::format_goals(paper.goals) +
-                     "\nTable III: not reproduced (see summary.md)\n";
+                     "\n" + timing;
   if (json) {
     std::ifstream in(out_dir + "/results.json");
     std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -225,8 +358,9 @@ int run_eval(int argc, char** argv) {
       while (start <= list.size()) {
         const std::size_t comma = list.find(',', start);
         const std::string item = list.substr(start, comma - start);
-        if (item != "table1" && item != "table2" && item != "fig12") {
-          throw std::invalid_argument("--only: unknown part '" + item + "' (table1, table2, fig12)");
+        if (item != "table1" && item != "table2" && item != "table3" && item != "fig12") {
+          throw std::invalid_argument("--only: unknown part '" + item +
+                                      "' (table1, table2, table3, fig12)");
         }
         parts.push_back(item);
         if (comma == std::string::npos) break;
@@ -236,6 +370,8 @@ int run_eval(int argc, char** argv) {
       json = true;
     } else if (a == "--no-plots") {
       plots = false;
+    } else if (a == "--jobs") {
+      runner.workers = static_cast<int>(parse_number(a, value(), 1, 64));
     } else if (a == "--quiet") {
       runner.quiet = true;
     } else {
@@ -252,10 +388,17 @@ int run_eval(int argc, char** argv) {
   }
   const sim::Scenario scenario = sim::load_scenario(scenario_file);
   const dryrun::TaskSpec task = task_file.empty() ? dryrun::TaskSpec{} : dryrun::load_task_spec(task_file);
-  runner.total = 1;
   dryrun::ExperimentOptions options;
   options.duration_s = runner.seconds;
-  const dryrun::ExperimentResult r = runner.run(scenario, task, "scenario", true, runner.seconds);
+  if (!runner.quiet) {
+    options.progress = [&scenario](double t, double d) {
+      std::fprintf(stderr, "\rimp eval: %s %5.1f / %.1f s", scenario.name.c_str(), t, d);
+      std::fflush(stderr);
+    };
+  }
+  const dryrun::ExperimentResult r =
+      dryrun::run_experiment(scenario, task, runner.pipeline, runner.controller, options);
+  if (!runner.quiet) std::fputs("\n", stderr);
   const dryrun::EvaluatedRun run = dryrun::evaluate(scenario, task, options, r);
   const report::ReportFiles files =
       dryrun::write_report(out_dir, "Evaluation — " + scenario.name, scenario, r, run, plots);

@@ -282,7 +282,7 @@ void World::step() {
   const Eigen::Vector3d torque = lever.cross(last_.contact.force_base_n);
   mjtNum* f = d->xfrc_applied + 6 * w.tool_body;
   for (int i = 0; i < 3; ++i) {
-    f[i] = last_.contact.force_base_n[i];
+    f[i] = last_.contact.force_base_n[i] + external_force_n_[i];
     f[3 + i] = torque[i];
   }
 
@@ -294,6 +294,13 @@ void World::step() {
                              std::to_string(now_s()) + " s (non-finite state)");
   }
   w.refresh_kinematics();
+}
+
+void World::set_tool_external_force(const Eigen::Vector3d& force_base_n) {
+  if (!force_base_n.allFinite()) {
+    throw std::invalid_argument("World::set_tool_external_force: non-finite force");
+  }
+  external_force_n_ = force_base_n;
 }
 
 Eigen::Isometry3d World::tool_pose() const { return impl_->tip_pose(); }

@@ -68,6 +68,12 @@ class World {
   /// Throws std::invalid_argument for a wrong count or a non-finite value.
   void set_joint_torques(std::span<const double> tau_nm);
   [[nodiscard]] std::span<const double> joint_torques() const;  ///< as applied (saturated)
+  /// A force on the tool tip from outside the robot (a person guiding the arm in TEACH mode)
+  /// [N, base frame], applied at the `tool_tip` origin and held over the next steps on top of
+  /// the balloon's contact. Zero (the default) switches it off. Throws std::invalid_argument
+  /// on a non-finite force.
+  void set_tool_external_force(const Eigen::Vector3d& force_base_n);
+  [[nodiscard]] const Eigen::Vector3d& tool_external_force() const { return external_force_n_; }
   [[nodiscard]] std::span<const double> torque_limits_nm() const;
   [[nodiscard]] std::span<const double> joint_positions() const;   ///< q [rad] at now
   [[nodiscard]] std::span<const double> joint_velocities() const;  ///< q̇ [rad/s] at now
@@ -100,6 +106,7 @@ class World {
   std::unique_ptr<Impl> impl_;
   Balloon balloon_;
   StepRecord last_;
+  Eigen::Vector3d external_force_n_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace imp::sim

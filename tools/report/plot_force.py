@@ -15,6 +15,15 @@ import math
 import sys
 
 
+def deforming_label(path):
+    """'force_panel0_deforming_0.5 Hz.csv' -> 'deforming 0.5 Hz'."""
+    name = path.split("/")[-1]
+    if name.endswith(".csv"):
+        name = name[:-4]
+    tail = name.split("_deforming_", 1)
+    return "deforming " + tail[1] if len(tail) == 2 else "deforming (%s)" % name
+
+
 def fail(msg):
     print("plot_force.py: " + msg, file=sys.stderr)
     sys.exit(2)
@@ -86,7 +95,7 @@ def main():
         for i, path in enumerate(deforming):
             pts = read(path)
             ax.plot([-100 * d for d, _, _ in pts], [f for _, f, _ in pts],
-                    color=greens[i % 2], lw=1.0, label="deforming (%s)" % path.split("/")[-1])
+                    color=greens[i % 2], lw=1.0, label=deforming_label(path))
         if a.limit is not None:
             ax.axhline(a.limit, color="k", lw=0.8, ls=":", label="force limit")
         ax.set_xlabel("−d: commanded depth below the tracked surface [cm]")

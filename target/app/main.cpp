@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -62,6 +63,9 @@ Options:
   --seconds S         run for S seconds (0: until SIGINT/SIGTERM), overriding the file.
   --write-demo DIR    write DIR/topology.txt and DIR/snapshots.bin (one breathing period of the
                       demo balloon at 30 Hz, as [input.demo] configures it) and exit.
+  --telemetry FILE    write every tick's telemetry as CSV (monotonic time, mode, path point,
+                      planned Σd, measured tool pose, offset; header in the first line), from
+                      the telemetry thread, never the control thread.
   --print-config      print the effective configuration as TOML and exit.
   --print-docs        print the configuration reference (Markdown) and exit.
   --help              this text.
@@ -75,7 +79,7 @@ the Cyclone configuration is CYCLONEDDS_URI, or the repository's loopback-only f
 )";
 
 struct Options {
-  std::string config_file, can, write_demo;
+  std::string config_file, can, write_demo, telemetry;
   double seconds = -1.0;
   bool print_config = false, print_docs = false;
 };
@@ -103,6 +107,8 @@ Options parse_args(int argc, char** argv) {
         throw std::invalid_argument("--seconds: '" + v + "' is not a number in [0, 1e7]");
     } else if (a == "--write-demo") {
       o.write_demo = value();
+    } else if (a == "--telemetry") {
+      o.telemetry = value();
     } else if (a == "--print-config") {
       o.print_config = true;
     } else if (a == "--print-docs") {
@@ -277,9 +283,16 @@ struct TickStats {
   std::array<std::uint64_t, 6> mode_ticks{};
   control::Telemetry last;
   std::uint64_t records = 0;
+  std::FILE* csv = nullptr;  ///< --telemetry: one line per record
+
+  static constexpr const char* kCsvHeader =
+      "t_ns,mode,blending,path_finished,path_time_s,u_m,v_m,planned_x,planned_y,planned_z,"
+      "desired_qw,desired_qx,desired_qy,desired_qz,tool_x,tool_y,tool_z,tool_qw,tool_qx,"
+      "tool_qy,tool_qz,offset_m,snapshot_age_ns,contact_force_n\n";
 
   void add(const control::Telemetry& t) {
     const std::lock_guard<std::mutex> lock(mutex);
+    if (csv != nullptr) write_csv(t);
     if (t.snapshot_sequence != last.snapshot_sequence && t.snapshot_sequence != 0 &&
         t.snapshot_age_ns >= 0)
       capture_to_use.record(t.snapshot_age_ns);
@@ -288,6 +301,20 @@ struct TickStats {
     ++mode_ticks[static_cast<std::size_t>(t.mode)];
     ++records;
     last = t;
+  }
+
+  void write_csv(const control::Telemetry& t) const {
+    const auto& dq = t.desired_quaternion_wxyz;
+    const auto& tq = t.tool_quaternion_wxyz;
+    std::fprintf(csv,
+                 "%lld,%s,%d,%d,%.6f,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,"
+                 "%.7g,%.7g,%.7g,%.7g,%.7g,%lld,%.4g\n",
+                 static_cast<long long>(t.now_ns), std::string(control::to_string(t.mode)).c_str(),
+                 t.blending ? 1 : 0, t.path_finished ? 1 : 0, t.path_time_s, t.canonical.x(),
+                 t.canonical.y(), t.planned_position_m.x(), t.planned_position_m.y(),
+                 t.planned_position_m.z(), dq[0], dq[1], dq[2], dq[3], t.tool_position_m.x(),
+                 t.tool_position_m.y(), t.tool_position_m.z(), tq[0], tq[1], tq[2], tq[3],
+                 t.offset_m, static_cast<long long>(t.snapshot_age_ns), t.contact_force_n);
   }
 };
 
@@ -369,6 +396,16 @@ int run(const Options& opt) {
   if (controller->set_task(task, &error) != control::OfferStatus::kOk)
     throw std::invalid_argument(error);
   TickStats stats;
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> telemetry_file(nullptr, &std::fclose);
+  if (!opt.telemetry.empty()) {
+    telemetry_file.reset(std::fopen(opt.telemetry.c_str(), "w"));
+    if (!telemetry_file) {
+      throw std::runtime_error("--telemetry: cannot write '" + opt.telemetry +
+                               "': " + std::strerror(errno));
+    }
+    std::fputs(TickStats::kCsvHeader, telemetry_file.get());
+    stats.csv = telemetry_file.get();
+  }
   SnapshotPlayer player(*controller, cfg.input);
 #if IMP_HAVE_DDS
   std::unique_ptr<app::DdsInput> dds;

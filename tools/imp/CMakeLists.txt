@@ -1,9 +1,9 @@
 # The `imp` executable: main.cpp plus every cmd_<name>.cpp in this folder. The libraries the
 # commands use are linked when they exist (so the list may name stages not written yet).
 file(GLOB IMP_CLI_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
-imp_executable(imp SOURCES main.cpp cli_support.cpp ${IMP_CLI_COMMANDS})
+imp_executable(imp SOURCES main.cpp cli_support.cpp dry_run_processes.cpp ${IMP_CLI_COMMANDS})
 set(IMP_CLI_LIBS imp_config imp_sim imp_host_pipeline imp_dem imp_patch imp_surface imp_eval imp_dryrun
-    imp_bench imp_host_publish imp_shared_auth)
+    imp_bench imp_host_publish imp_shared_auth imp_host_dds_camera)
 foreach(lib ${IMP_CLI_LIBS})
   target_link_libraries(imp PRIVATE $<TARGET_NAME_IF_EXISTS:${lib}>)
 endforeach()

@@ -12,6 +12,7 @@
 #include "tools/dryrun/run_report.hpp"
 #include "tools/dryrun/task_spec.hpp"
 #include "tools/imp/command.hpp"
+#include "tools/imp/dry_run_processes.hpp"
 #include "tools/sim/scenario.hpp"
 
 namespace imp::cli {
@@ -43,7 +44,14 @@ constexpr const char* kHelp =
     "  --no-baselines     skip the DVP/DVPO baselines (faster)\n"
     "  --no-plots         do not make the PNG plots\n"
     "  --json             print run.json (metrics, counters, timings) instead of the summary\n"
-    "  --processes        the same run as separate processes over DDS in real time\n"
+    "  --processes        the same run as three processes on this PC, in real time, over\n"
+    "                     loopback DDS: imp sim --publish-frames (world, camera, actuators on\n"
+    "                     a CAN Unix socket), imp host --source dds --publish, imp-target\n"
+    "                     (its telemetry to DIR/telemetry.csv); then the IMP and Robot errors\n"
+    "                     from the telemetry against the scenario's true R(t). Circle tasks\n"
+    "                     in the DCS; no baselines. Writes DIR/summary.md, results.json and\n"
+    "                     each process's output (sim.out, host.out, target.out)\n"
+    "  --imp-target PATH  with --processes: the controller binary (default: the build tree's)\n"
     "  --quiet            no progress line\n"
     "  -h, --help         this text\n";
 
@@ -53,6 +61,7 @@ int run_dry_run(int argc, char** argv) {
   std::string task_file, controller_file, out_dir = "dry-run-report";
   dryrun::ExperimentOptions options;
   bool json = false, quiet = false, plots = true, log = false, processes = false;
+  std::string imp_target;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> const char* {
@@ -86,6 +95,8 @@ int run_dry_run(int argc, char** argv) {
       json = true;
     } else if (a == "--processes") {
       processes = true;
+    } else if (a == "--imp-target") {
+      imp_target = value();
     } else if (a == "--quiet") {
       quiet = true;
     } else {
@@ -93,11 +104,21 @@ int run_dry_run(int argc, char** argv) {
     }
   }
   if (processes) {
-    std::fputs(
-        "imp dry-run --processes: the multi-process run is started by tools/dry-run-processes\n"
-        "(imp sim, imp host and imp-target over loopback DDS); see docs/dry-run.md\n",
-        stderr);
-    return 2;
+    ProcessesRun pr;
+    pr.scenario_file = scenario_file;
+    pr.pipeline_file = pipeline_file;
+    pr.task = task_file.empty() ? dryrun::TaskSpec{} : dryrun::load_task_spec(task_file);
+    pr.out_dir = out_dir;
+    pr.seconds = options.duration_s;
+    pr.imp_target = imp_target;
+    pr.quiet = quiet;
+    pr.json = json;
+    if (!controller_file.empty() || log || !options.baselines || options.host_latency_s != 0.040) {
+      throw std::invalid_argument(
+          "--processes: --controller, --log, --no-baselines and --latency apply to the "
+          "in-process run only (the processes measure their latency; no baselines)");
+    }
+    return run_dry_run_processes(pr);
   }
 
   const sim::Scenario scenario = sim::load_scenario(scenario_file);

@@ -23,6 +23,7 @@
 #include "host/pipeline/snapshot_file.hpp"
 #include "host/snapshot/snapshot_builder.hpp"
 #if IMP_HAVE_DDS
+#include "host/camera/dds_camera.hpp"
 #include "host/publish/host_publisher.hpp"
 #include "shared/auth/hmac.hpp"
 #endif
@@ -36,7 +37,7 @@ namespace imp::cli {
 namespace {
 
 constexpr const char* kHelp =
-    "usage: imp host --source recording:DIR | sim:SCENARIO [--config FILE] [--out FILE]\n"
+    "usage: imp host --source recording:DIR | sim:SCENARIO | dds [--config FILE] [--out FILE]\n"
     "                [--publish [--key FILE]] [--seconds N] [--overlapped] [--timing FILE]\n"
     "                [--quiet]\n"
     "\n"
@@ -49,6 +50,10 @@ constexpr const char* kHelp =
     "  --source sim:SCENARIO   the simulator in this process on its virtual clock (a scenario\n"
     "                          TOML, docs/scenarios.md); the arm is held by gravity\n"
     "                          compensation. Deterministic in the default synchronous mode.\n"
+    "  --source dds            live frames from `imp sim --publish-frames` over DDS\n"
+    "                          (rt/imp/camera/frame), already stamped on the monotonic clock;\n"
+    "                          the newest frame is taken each time, the run ends 3 s after the\n"
+    "                          last frame (or at --seconds)\n"
     "  --config FILE           pipeline configuration TOML: tables [segmentation],\n"
     "                          [point_cloud], [object], [tracker], [patch], [pipeline]\n"
     "                          (docs/host.md); default: built-in defaults\n"
@@ -113,13 +118,16 @@ Options parse(int argc, char** argv, bool& help) {
     if (arg == "--source") {
       const std::string s = take();
       const auto colon = s.find(':');
-      if (colon == std::string::npos || colon + 1 == s.size()) {
-        usage_error("--source: '" + s + "' is not recording:DIR or sim:SCENARIO");
-      }
-      o.source_kind = s.substr(0, colon);
-      o.source_path = s.substr(colon + 1);
-      if (o.source_kind != "recording" && o.source_kind != "sim") {
-        usage_error("--source: unknown kind '" + o.source_kind + "' (recording or sim)");
+      if (s == "dds") {
+        o.source_kind = "dds";
+      } else if (colon == std::string::npos || colon + 1 == s.size()) {
+        usage_error("--source: '" + s + "' is not recording:DIR, sim:SCENARIO or dds");
+      } else {
+        o.source_kind = s.substr(0, colon);
+        o.source_path = s.substr(colon + 1);
+        if (o.source_kind != "recording" && o.source_kind != "sim") {
+          usage_error("--source: unknown kind '" + o.source_kind + "' (recording, sim or dds)");
+        }
       }
     } else if (arg == "--config") {
       o.config = take();
@@ -158,6 +166,7 @@ Options parse(int argc, char** argv, bool& help) {
   if (!o.key_file.empty() && !o.publish) usage_error("--key needs --publish");
 #if !IMP_HAVE_DDS
   if (o.publish) usage_error("--publish: this imp was built without DDS (IMP_WITH_DDS=OFF)");
+  if (o.source_kind == "dds") usage_error("--source dds: this imp was built without DDS");
 #endif
   if (o.publish && !o.out_given) o.out.clear();
   return o;
@@ -465,15 +474,36 @@ int run_host(int argc, char** argv) {
   }
 
   // A recording: publish times = the first frame's capture time + elapsed monotonic time; when
-  // publishing, frames paced in real time and both times on the monotonic clock.
-  host::RecordedSequenceSource source(o.source_path);
+  // publishing, frames paced in real time and both times on the monotonic clock. Live DDS
+  // frames: capture and publish times on the monotonic clock, no pacing (they come in real time).
+  const bool live = o.source_kind == "dds";
+  std::unique_ptr<host::FrameSource> source_owner;
+#if IMP_HAVE_DDS
+  host::DdsFrameSource* dds_source = nullptr;
+  if (live) {
+    if (std::getenv("CYCLONEDDS_URI") == nullptr) {
+      const std::string uri =
+          std::string("file://") + IMP_CLI_SOURCE_DIR + "/protocol/dds/cyclonedds-loopback.xml";
+      ::setenv("CYCLONEDDS_URI", uri.c_str(), 0);
+    }
+    auto d = std::make_unique<host::DdsFrameSource>();
+    dds_source = d.get();
+    source_owner = std::move(d);
+    if (!o.quiet) std::fprintf(stderr, "imp host: waiting for camera frames over DDS\n");
+  }
+#endif
+  if (!live) source_owner = std::make_unique<host::RecordedSequenceSource>(o.source_path);
+  host::FrameSource& source = *source_owner;
   std::int64_t base_capture = 0;
   std::int64_t base_mono = 0;
   bool based = false;
-  Pacer pacer(o.publish);
-  host::Pipeline pipeline(config, pacer.on() ? host::Pipeline::Clock{} : host::Pipeline::Clock([&] {
-                            return base_capture + (host::monotonic_now_ns() - base_mono);
-                          }));
+  Pacer pacer(o.publish && !live);
+  host::Pipeline pipeline(config, pacer.on() || live ? host::Pipeline::Clock{}
+                                                     : host::Pipeline::Clock([&] {
+                                                         return base_capture +
+                                                                (host::monotonic_now_ns() -
+                                                                 base_mono);
+                                                       }));
   Recorder recorder(o, o.seconds > 0.0 ? std::llround(o.seconds * 1e9) : 0);
   std::unique_ptr<host::OverlappedPipeline> overlapped;
   if (o.overlapped) {
@@ -506,6 +536,16 @@ int run_host(int argc, char** argv) {
   if (overlapped) overlapped->stop();
   recorder.finish(pipeline.counters());
   pacer.report();
+#if IMP_HAVE_DDS
+  if (dds_source != nullptr) {
+    const host::DdsFrameSource::Counters& c = dds_source->counters();
+    std::fprintf(stderr, "  camera over DDS: %llu frames taken, %llu not taken (newer arrived or lost), %llu rejected%s%s\n",
+                 static_cast<unsigned long long>(c.received),
+                 static_cast<unsigned long long>(c.gaps),
+                 static_cast<unsigned long long>(c.rejected), c.rejected > 0 ? ": " : "",
+                 c.last_rejection.c_str());
+  }
+#endif
   return recorder.snapshots() > 0 ? 0 : 1;
 }
 

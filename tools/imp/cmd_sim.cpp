@@ -11,6 +11,9 @@
 #include <stdexcept>
 #include <string>
 
+#if IMP_HAVE_DDS
+#include "host/camera/dds_camera.hpp"
+#endif
 #include "tools/imp/command.hpp"
 #include "tools/sim/gravity_hold.hpp"
 #include "tools/sim/realtime.hpp"
@@ -47,6 +50,10 @@ constexpr const char* kHelp =
     "  --hold               add gravity compensation g(q) to the joint torques (the arm stays\n"
     "                       where it starts when no controller drives it)\n"
     "  --no-render          physics and actuators only, no camera frames\n"
+    "  --publish-frames     publish every camera frame over DDS (rt/imp/camera/frame, best\n"
+    "                       effort; docs/protocol.md), stamped on this machine's monotonic\n"
+    "                       clock, for `imp host --source dds`. Real time only. Cyclone\n"
+    "                       configuration: CYCLONEDDS_URI, default the loopback-only file\n"
     "  --stepped            run on a virtual clock as fast as possible (deterministic; no\n"
     "                       socket: with --can-socket it is an error)\n"
     "  --quiet              no progress lines\n"
@@ -71,6 +78,7 @@ int run_sim(int argc, char** argv) {
   bool stepped = false;
   bool quiet = false;
   bool print_scenario = false;
+  bool publish_frames = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&](const char* name) -> const char* {
@@ -100,6 +108,8 @@ int run_sim(int argc, char** argv) {
       rt.hold = true;
     } else if (a == "--no-render") {
       rt.render = false;
+    } else if (a == "--publish-frames") {
+      publish_frames = true;
     } else if (a == "--stepped") {
       stepped = true;
     } else if (a == "--quiet") {
@@ -117,6 +127,14 @@ int run_sim(int argc, char** argv) {
   if (rt.frame_images_every > 0 && rt.log_dir.empty()) {
     throw std::invalid_argument("--frame-images needs --log DIR");
   }
+  if (publish_frames && (stepped || !rt.render)) {
+    throw std::invalid_argument("--publish-frames needs the real-time mode with rendering");
+  }
+#if !IMP_HAVE_DDS
+  if (publish_frames) {
+    throw std::invalid_argument("--publish-frames: this imp was built without DDS");
+  }
+#endif
   if (stepped && !rt.can_socket.empty()) {
     throw std::invalid_argument("--stepped runs in one process: it cannot serve --can-socket");
   }
@@ -180,6 +198,29 @@ int run_sim(int argc, char** argv) {
     };
   }
   sim::RealtimeSimulation simulation(scenario, rt);
+#if IMP_HAVE_DDS
+  // Frames out over DDS from the render thread, stamped on the monotonic clock.
+  struct Publisher final : sim::FrameSink {
+    explicit Publisher(const sim::RealtimeSimulation& s) : simulation(s) {}
+    void on_frame(const host::RgbdFrame& frame, const sim::FrameGroundTruth&) override {
+      (void)camera.publish(frame, simulation.start_monotonic_ns() + frame.capture_time_ns);
+    }
+    const sim::RealtimeSimulation& simulation;
+    host::CameraPublisher camera;
+  };
+  std::unique_ptr<Publisher> publisher;
+  if (publish_frames) {
+    if (std::getenv("CYCLONEDDS_URI") == nullptr) {
+      const std::string uri =
+          std::string("file://") + IMP_CLI_SOURCE_DIR + "/protocol/dds/cyclonedds-loopback.xml";
+      ::setenv("CYCLONEDDS_URI", uri.c_str(), 0);
+    }
+    publisher = std::make_unique<Publisher>(simulation);
+    simulation.add_frame_sink(*publisher);
+    std::printf("imp sim: publishing camera frames on rt/imp/camera/frame (CYCLONEDDS_URI %s)\n",
+                std::getenv("CYCLONEDDS_URI"));
+  }
+#endif
   if (!rt.can_socket.empty()) {
     std::printf("imp sim: %s: waiting for the controller on %s\n", scenario.name.c_str(),
                 rt.can_socket.c_str());
@@ -195,6 +236,16 @@ int run_sim(int argc, char** argv) {
       static_cast<unsigned long long>(st.can_rx), static_cast<unsigned long long>(st.can_tx),
       st.controller_closed ? " (controller disconnected)"
                            : (st.stopped ? " (stopped by signal)" : ""));
+  std::printf("imp sim: clock: sim time 0 at monotonic %lld ns\n",
+              static_cast<long long>(simulation.start_monotonic_ns()));
+#if IMP_HAVE_DDS
+  if (publisher) {
+    std::printf("imp sim: published %llu camera frames over DDS, %llu failed%s%s\n",
+                static_cast<unsigned long long>(publisher->camera.published()),
+                static_cast<unsigned long long>(publisher->camera.failed()),
+                publisher->camera.failed() > 0 ? ": " : "", publisher->camera.last_error().c_str());
+  }
+#endif
   return 0;
 }
 

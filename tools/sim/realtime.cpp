@@ -37,6 +37,7 @@ struct RealtimeSimulation::Impl {
   std::unique_ptr<bus::UnixCanListener> listener;
   std::unique_ptr<bus::UnixCanBus> bus;
   std::vector<FrameSink*> sinks;
+  std::atomic<std::int64_t> start_monotonic_ns{0};
 
   // Render hand-off: the newest scene snapshot.
   std::mutex mutex;
@@ -115,6 +116,10 @@ RealtimeSimulation::~RealtimeSimulation() = default;
 
 void RealtimeSimulation::add_frame_sink(FrameSink& sink) { impl_->sinks.push_back(&sink); }
 
+std::int64_t RealtimeSimulation::start_monotonic_ns() const {
+  return impl_->start_monotonic_ns.load();
+}
+
 RealtimeStats RealtimeSimulation::run(const std::atomic<bool>& stop) {
   Impl& s = *impl_;
   RealtimeStats stats;
@@ -142,6 +147,8 @@ RealtimeStats RealtimeSimulation::run(const std::atomic<bool>& stop) {
     stats.controller_connected = true;
   }
 
+  const std::int64_t t0 = monotonic_ns();
+  s.start_monotonic_ns.store(t0);
   std::thread render_thread;
   if (s.options.render) render_thread = std::thread([&s] { s.render_loop(); });
 
@@ -154,7 +161,6 @@ RealtimeStats RealtimeSimulation::run(const std::atomic<bool>& stop) {
   std::vector<double> g(n, 0.0);
   std::uint64_t next_frame = 0;
   std::int64_t next_frame_ns = 0;
-  const std::int64_t t0 = monotonic_ns();
   std::int64_t next_progress_ns = 1'000'000'000;
   bool bus_open = s.bus != nullptr;
   proto::CanFrame frame;

@@ -59,6 +59,10 @@ class RealtimeSimulation {
   /// Frame sinks run on the render thread.
   void add_frame_sink(FrameSink& sink);
 
+  /// CLOCK_MONOTONIC at sim time 0 (set when run() starts stepping, before the first frame;
+  /// 0 before). A frame captured at sim time t was captured at start_monotonic_ns() + t.
+  [[nodiscard]] std::int64_t start_monotonic_ns() const;
+
   /// Waits for the controller (if a socket is configured), then runs until the run length
   /// elapses, `stop` becomes true, or the controller disconnects.
   RealtimeStats run(const std::atomic<bool>& stop);

@@ -114,11 +114,12 @@ dryrun::BatchJob table3_job(const sim::Scenario& base, report::PaperReport& pape
   auto demo = std::make_shared<dryrun::Demonstration>();
   demo->start_s = 3.0;
   demo->duration_s = 16.0;
-  // Geodesic polar coordinates about the pole: ρ between 1.5 and 3.5 cm, three petals, one
-  // turn in 16 s (about 1.3 cm/s), starting where the hold task below puts the tool.
+  // Geodesic polar coordinates about the pole: ρ between 1.5 and 3 cm (inside the 3.5 cm
+  // patch, away from the pole where φ is ill-conditioned), three petals, one turn in 16 s
+  // (about 1.1 cm/s), starting where the hold task below puts the tool.
   const double w = 2.0 * std::numbers::pi / demo->duration_s;
   demo->hand_path = [=](double t) {
-    const double rho = 0.025 + 0.010 * std::sin(3.0 * w * t), psi = w * t;
+    const double rho = 0.0225 + 0.0075 * std::sin(3.0 * w * t), psi = w * t;
     const double theta = rho / radius;
     const Eigen::Vector3d dir(std::sin(theta) * std::cos(psi), std::sin(theta) * std::sin(psi),
                               std::cos(theta));
@@ -127,7 +128,7 @@ dryrun::BatchJob table3_job(const sim::Scenario& base, report::PaperReport& pape
   // Before the demonstration the controller holds the tool over the loop's start point (a
   // circle so slow that it does not move): the person takes the arm from there.
   dryrun::TaskSpec hold;
-  hold.radius_m = 0.025;
+  hold.radius_m = 0.0225;
   hold.lap_time_s = 600.0;
   hold.offset_m = offset;
 
@@ -150,7 +151,7 @@ dryrun::BatchJob table3_job(const sim::Scenario& base, report::PaperReport& pape
         "Table III: the demonstration is made by a simulated person: a spring-damper (" +
         std::to_string(static_cast<int>(demo->stiffness_n_per_m)) +
         " N/m) from the hand to the tool tip, the hand moving along a three-petal loop around "
-        "the pole (geodesic radius 1.5–3.5 cm, one turn in 16 s) at +3 cm over the still "
+        "the pole (geodesic radius 1.5–3 cm, one turn in 16 s) at +3 cm over the still "
         "R = 11 cm balloon, while the controller is in TEACH (gravity compensation only) and "
         "records the tool path in the SCS. The recording is replayed as an SCS task on each "
         "column's balloon (whose SCS is made at its own first frame); the errors are those of "

@@ -2,10 +2,15 @@
 // beside two baselines measured in the same run on the same mesh:
 //   BM_Dem_Baseline       plain Dijkstra edge-length distances with std::priority_queue (the
 //                         cheapest "geodesic" a DEM can be compared with);
-//   BM_VertexNormals      the angle-weighted vertex normals the pipeline computes every frame.
-// Read `patches_per_s` (items per second); `imp bench` pairs BM_Dem with BM_Dem_Baseline.
+//   BM_VertexNormals      the angle-weighted vertex normals the pipeline computes every frame,
+//                         with its own baseline BM_VertexNormals_Baseline: the plain
+//                         area-weighted normals (sum of the face cross products, normalised).
+// Read `patches_per_s` (items per second); `imp bench` pairs BM_Dem with BM_Dem_Baseline and
+// BM_VertexNormals with BM_VertexNormals_Baseline (ratio = benchmark / baseline).
 #include <benchmark/benchmark.h>
 
+#include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -102,6 +107,28 @@ void BM_VertexNormals(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_VertexNormals)->Repetitions(5)->ReportAggregatesOnly(true);
+
+void BM_VertexNormals_Baseline(benchmark::State& state) {
+  const Patch& p = patch();
+  std::vector<Vec3> normals(p.mesh.vertices.size());
+  for (auto _ : state) {
+    std::fill(normals.begin(), normals.end(), Vec3::Zero());
+    for (const auto& t : p.mesh.triangles) {
+      const auto a = static_cast<std::size_t>(t[0]);
+      const auto b = static_cast<std::size_t>(t[1]);
+      const auto c = static_cast<std::size_t>(t[2]);
+      const Vec3 n = (p.mesh.vertices[b] - p.mesh.vertices[a])
+                         .cross(p.mesh.vertices[c] - p.mesh.vertices[a]);
+      normals[a] += n;
+      normals[b] += n;
+      normals[c] += n;
+    }
+    for (Vec3& n : normals) n.normalize();
+    benchmark::DoNotOptimize(normals.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_VertexNormals_Baseline)->Repetitions(5)->ReportAggregatesOnly(true);
 
 }  // namespace
 }  // namespace imp::dem

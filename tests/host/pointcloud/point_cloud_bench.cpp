@@ -1,6 +1,12 @@
 // Point-cloud stage cost per frame on the ray-cast 640×480 balloon scene (the arm in front):
 // the whole stage with the default configuration, its steps switched on one by one, and the
 // PCL k-d tree outlier search beside the default grid search. Read the CPU column (ms/frame).
+//
+// The baseline of every row is the first step alone, back-projection of the object's pixels
+// (BM_PointCloud_Baseline); `imp bench` prints ratio = stage / back-projection:
+//   BM_PointCloud/WithVoxelFilter     back-projection + voxel filter;
+//   BM_PointCloud/FullStageDefault    the whole stage, default configuration (grid outliers);
+//   BM_PointCloud/FullStageKdTree     the same with PCL's k-d tree outlier search.
 #include <benchmark/benchmark.h>
 
 #include "host/pointcloud/point_cloud.hpp"
@@ -31,33 +37,38 @@ void run(benchmark::State& state, const PointCloudConfig& config) {
   state.counters["points"] = static_cast<double>(cloud.size());
 }
 
-void BM_BackProjectionOnly(benchmark::State& state) {
+enum class Stage { kWithVoxelFilter, kFullStageDefault, kFullStageKdTree };
+
+// Back-projection only: no voxel filter, no outlier removal.
+void BM_PointCloud_Baseline(benchmark::State& state) {
   PointCloudConfig c;
   c.voxel_size_m = 0.0;
   c.outlier_neighbours = 0;
   run(state, c);
 }
-BENCHMARK(BM_BackProjectionOnly)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PointCloud_Baseline)->Unit(benchmark::kMillisecond);
 
-void BM_WithVoxelFilter(benchmark::State& state) {
+void BM_PointCloud(benchmark::State& state, Stage stage) {
   PointCloudConfig c;
-  c.outlier_neighbours = 0;
+  switch (stage) {
+    case Stage::kWithVoxelFilter:
+      c.outlier_neighbours = 0;
+      break;
+    case Stage::kFullStageDefault:
+      break;
+    case Stage::kFullStageKdTree:
+      // PCL's StatisticalOutlierRemoval (FLANN k-d tree) in place of the grid search.
+      c.outlier_search = PointCloudConfig::OutlierSearch::kKdTree;
+      break;
+  }
   run(state, c);
 }
-BENCHMARK(BM_WithVoxelFilter)->Unit(benchmark::kMillisecond);
-
-void BM_FullStageDefaultConfig(benchmark::State& state) {
-  run(state, PointCloudConfig{});
-}
-BENCHMARK(BM_FullStageDefaultConfig)->Unit(benchmark::kMillisecond);
-
-// The same with PCL's StatisticalOutlierRemoval (FLANN k-d tree) in place of the grid search.
-void BM_FullStageKdTreeOutliers(benchmark::State& state) {
-  PointCloudConfig c;
-  c.outlier_search = PointCloudConfig::OutlierSearch::kKdTree;
-  run(state, c);
-}
-BENCHMARK(BM_FullStageKdTreeOutliers)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PointCloud, WithVoxelFilter, Stage::kWithVoxelFilter)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PointCloud, FullStageDefault, Stage::kFullStageDefault)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PointCloud, FullStageKdTree, Stage::kFullStageKdTree)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace imp::host

@@ -7,6 +7,12 @@
 //
 // Per-frame times are thread CPU times (the machine is shared); the summary printed after the
 // benchmarks gives medians, the ratio and the IoU of both against the ray-cast truth.
+//
+// `imp bench` pairs BM_Segment (the coarse-to-fine Segmenter) with BM_Segment_Baseline (the
+// full-resolution cv::grabCut) and prints ratio = Segmenter / grabCut per frame (goal, DESIGN.md
+// §9: ≤ 0.1, and ≥ 30 frames/s on one core: counter fps_cpu). Both play the same first
+// kTimedFrames playback steps per repetition (a fixed iteration count on both keeps their names
+// paired: ".../iterations:10"; ten frames keep grabCut's share of `imp bench` under a minute).
 #include <algorithm>
 #include <cstdio>
 #include <ctime>
@@ -24,6 +30,7 @@ namespace {
 
 constexpr int kFrames = 30;
 constexpr int kGrabCutIterations = 3;
+constexpr int kTimedFrames = 10;
 
 double thread_cpu_ms() {
   timespec ts{};
@@ -51,18 +58,45 @@ struct Summary {
 Summary g_ours;
 Summary g_grabcut;
 
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+double minimum(const std::vector<double>& v) {
+  return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end());
+}
+double mean(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v)
+    s += x;
+  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+}
+
+// This run's samples [first, end): median thread CPU per frame, frames/s on one core, mean IoU.
+void report_run(benchmark::State& state, const Summary& sum, std::size_t first) {
+  const std::vector<double> ms(sum.ms.begin() + static_cast<std::ptrdiff_t>(first), sum.ms.end());
+  const std::vector<double> iou(sum.iou.begin() + static_cast<std::ptrdiff_t>(first),
+                                sum.iou.end());
+  const double m = median(ms);
+  state.counters["cpu_ms"] = m;
+  state.counters["fps_cpu"] = m > 0.0 ? 1e3 / m : 0.0;
+  state.counters["iou"] = mean(iou);
+}
+
 SegmentationConfig config() {
   SegmentationConfig c;
   c.prior.kind = SegmentationPrior::Kind::kBaseBox;
   return c;
 }
 
-void BM_CoarseToFineSegmenter(benchmark::State& state) {
+void BM_Segment(benchmark::State& state) {
   cv::setNumThreads(0);
   const auto& f = frames();
   Segmenter seg(config());
   Mask out;
   (void)seg.segment(f[0].frame, out);  // initialise from the prior (not timed)
+  const std::size_t first = g_ours.ms.size();
   std::size_t step = 1;
   for (auto _ : state) {
     const std::size_t k = ping_pong(step++);
@@ -74,10 +108,11 @@ void BM_CoarseToFineSegmenter(benchmark::State& state) {
     g_ours.iou.push_back(intersection_over_union(out, f[k].object));
     g_ours.step.push_back(step - 1);
   }
+  report_run(state, g_ours, first);
 }
-BENCHMARK(BM_CoarseToFineSegmenter)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK(BM_Segment)->Unit(benchmark::kMillisecond)->Iterations(kTimedFrames);
 
-void BM_FullResolutionGrabCut(benchmark::State& state) {
+void BM_Segment_Baseline(benchmark::State& state) {
   cv::setNumThreads(0);
   const auto& f = frames();
   const int w = f[0].frame.width();
@@ -87,6 +122,7 @@ void BM_FullResolutionGrabCut(benchmark::State& state) {
   cv::Mat prev, sure, search, trimap, bgd, fgd;
   Mask out;
   out.reshape(w, h);
+  const std::size_t first = g_grabcut.ms.size();
   std::size_t step = 1;
   for (auto _ : state) {
     const std::size_t k = ping_pong(step);
@@ -115,23 +151,9 @@ void BM_FullResolutionGrabCut(benchmark::State& state) {
     g_grabcut.iou.push_back(intersection_over_union(out, f[k].object));
     g_grabcut.step.push_back(step - 1);
   }
+  report_run(state, g_grabcut, first);
 }
-BENCHMARK(BM_FullResolutionGrabCut)->Unit(benchmark::kMillisecond)->Iterations(kFrames);
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-double minimum(const std::vector<double>& v) {
-  return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end());
-}
-double mean(const std::vector<double>& v) {
-  double s = 0.0;
-  for (double x : v)
-    s += x;
-  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
-}
+BENCHMARK(BM_Segment_Baseline)->Unit(benchmark::kMillisecond)->Iterations(kTimedFrames);
 
 }  // namespace
 }  // namespace imp::host
@@ -143,16 +165,17 @@ int main(int argc, char** argv) {
   (void)frames();  // render before timing anything
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
+  // The summary goes to stderr: stdout carries the benchmark output (JSON under `imp bench`).
   const double ours = median(g_ours.ms);
   const double theirs = median(g_grabcut.ms);
   if (!g_ours.ms.empty()) {
-    std::printf(
+    std::fprintf(stderr,
         "coarse-to-fine Segmenter: median %.2f ms/frame CPU = %.0f frames/s on one core "
         "(%zu frames), IoU min %.4f mean %.4f\n",
         ours, 1e3 / ours, g_ours.ms.size(), minimum(g_ours.iou), mean(g_ours.iou));
   }
   if (!g_grabcut.ms.empty()) {
-    std::printf(
+    std::fprintf(stderr,
         "full-resolution cv::grabCut (%d iterations): median %.1f ms/frame CPU "
         "(%zu frames), IoU min %.4f mean %.4f\n",
         kGrabCutIterations, theirs, g_grabcut.ms.size(), minimum(g_grabcut.iou),
@@ -165,14 +188,14 @@ int main(int argc, char** argv) {
       if (g_ours.step[i] <= g_grabcut.step.back()) same.push_back(g_ours.iou[i]);
     }
     same.resize(std::min(same.size(), g_grabcut.iou.size()));
-    std::printf(
+    std::fprintf(stderr,
         "on the same %zu frames: Segmenter IoU min %.4f mean %.4f, cv::grabCut IoU min "
         "%.4f mean %.4f\n",
         same.size(), minimum(same), mean(same), minimum(g_grabcut.iou), mean(g_grabcut.iou));
   }
   if (ours > 0.0 && theirs > 0.0) {
-    std::printf("speed-up (median full-resolution grabCut / median Segmenter): %.1fx\n",
-                theirs / ours);
+    std::fprintf(stderr, "speed-up (median full-resolution grabCut / median Segmenter): %.1fx\n",
+                 theirs / ours);
   }
   return 0;
 }

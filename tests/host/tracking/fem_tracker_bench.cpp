@@ -4,8 +4,8 @@
 // ~30 %, ~2400 cloud points, no depth image), played forwards then backwards so the motion never
 // jumps. Meshes: the built-in solid hemisphere with 5 to 17 radial layers (500 to 19 652 tets).
 // Baseline: one bare FEM pass on the same mesh (rotation update, stiffness assembly, one
-// matrix-vector product) — the tracker's cost divided by it should stay flat if the tracker
-// scales like the FEM. Per-frame times are thread CPU times (the machine is shared); the table
+// matrix-vector product), BM_TrackFrame_Baseline/<layers> — the tracker's cost divided by it
+// (the ratio column of `imp bench`) should stay flat if the tracker scales like the FEM. Per-frame times are thread CPU times (the machine is shared); the table
 // printed at the end gives medians.
 #include <algorithm>
 #include <cstdio>
@@ -108,7 +108,7 @@ void BM_TrackFrame(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
-void BM_BareFemPass(benchmark::State& state) {
+void BM_TrackFrame_Baseline(benchmark::State& state) {
   const int layers = static_cast<int>(state.range(0));
   const TetMesh mesh = mesh_with_layers(layers);
   fem::CorotationalModel model(mesh, {});
@@ -130,7 +130,7 @@ void BM_BareFemPass(benchmark::State& state) {
 }
 
 BENCHMARK(BM_TrackFrame)->Arg(5)->Arg(8)->Arg(10)->Arg(13)->Arg(17)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_BareFemPass)->Arg(5)->Arg(8)->Arg(10)->Arg(13)->Arg(17)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TrackFrame_Baseline)->Arg(5)->Arg(8)->Arg(10)->Arg(13)->Arg(17)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace imp::host
@@ -139,16 +139,17 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
-  std::printf("\nFEM tracker, one frame, median thread CPU time (one core)\n");
-  std::printf("%8s %7s %10s %10s %12s %12s %8s %8s\n", "layers", "tets", "track_ms", "frames/s",
-              "track_us/tet", "bare_fem_ms", "ratio", "cg/frame");
+  // The summary goes to stderr: stdout carries the benchmark output (JSON under `imp bench`).
+  std::fprintf(stderr, "\nFEM tracker, one frame, median thread CPU time (one core)\n");
+  std::fprintf(stderr, "%8s %7s %10s %10s %12s %12s %8s %8s\n", "layers", "tets", "track_ms",
+               "frames/s", "track_us/tet", "bare_fem_ms", "ratio", "cg/frame");
   for (const auto& [layers, row] : imp::host::rows()) {
     const double t = imp::host::median(row.track_ms);
     const double b = imp::host::median(row.base_ms);
-    std::printf("%8d %7zu %10.3f %10.1f %12.3f %12.3f %8.2f %8.1f\n", layers, row.tets, t,
-                t > 0 ? 1e3 / t : 0.0, 1e3 * t / static_cast<double>(row.tets), b,
-                b > 0 ? t / b : 0.0,
-                row.frames ? static_cast<double>(row.cg) / static_cast<double>(row.frames) : 0.0);
+    std::fprintf(stderr, "%8d %7zu %10.3f %10.1f %12.3f %12.3f %8.2f %8.1f\n", layers, row.tets,
+                 t, t > 0 ? 1e3 / t : 0.0, 1e3 * t / static_cast<double>(row.tets), b,
+                 b > 0 ? t / b : 0.0,
+                 row.frames ? static_cast<double>(row.cg) / static_cast<double>(row.frames) : 0.0);
   }
   return 0;
 }

@@ -4,10 +4,14 @@
 // vertices, ≈ 7 800 triangles: a disc of 4096 vertices cannot hold more).
 //
 // Each tick's compute time goes into the controller's own histogram (what telemetry reports);
-// the benchmark prints its median and p99.9 next to a baseline measured in the same run: the
-// stiffness law alone (FK + Jacobian + gravity + law). Goal (DESIGN.md section 9): median ≤ 5 µs,
-// p99.9 ≤ 20 µs for the tick with an in-memory bus. The socketpair variant adds the system calls
-// of the real Unix-socket bus (≈ 11 per tick) for comparison.
+// the benchmark prints its median and p99.9 (counters median_us, p999_us) next to a baseline
+// measured in the same run:
+//   BM_Tick/MemoryBus       the tick with an in-memory bus (no system calls);
+//   BM_Tick/SocketPairBus   the same over the real Unix-socket bus (≈ 11 system calls per tick);
+//   BM_Tick_Baseline        the stiffness law alone (FK + Jacobian + gravity + law), the part of
+//                           the tick that no lookup, map, safety or CAN work can avoid.
+// `imp bench` prints ratio = tick / law. Goal (DESIGN.md section 9): median ≤ 5 µs, p99.9 ≤ 20 µs
+// of compute for the tick with an in-memory bus.
 //   controller_bench --benchmark_repetitions=5
 #include <benchmark/benchmark.h>
 
@@ -146,22 +150,25 @@ void run_ticks(benchmark::State& state, bus::CanBus& can, Serve&& serve) {
   state.counters["triangles"] = w.patch->topology.triangle_count;
 }
 
-void BM_TickMemoryBus(benchmark::State& state) {
-  MemoryActuatorBus can(world().bus_config);
-  for (std::size_t j = 0; j < world().model.num_joints(); ++j)
-    can.set_q(j, world().q[static_cast<Eigen::Index>(j)]);
-  run_ticks(state, can, [] {});
+enum class BusKind { kMemory, kSocketPair };
+
+void BM_Tick(benchmark::State& state, BusKind kind) {
+  if (kind == BusKind::kMemory) {
+    MemoryActuatorBus can(world().bus_config);
+    for (std::size_t j = 0; j < world().model.num_joints(); ++j)
+      can.set_q(j, world().q[static_cast<Eigen::Index>(j)]);
+    run_ticks(state, can, [] {});
+  } else {
+    auto pair = bus::UnixCanBus::make_socket_pair();
+    test::FakeActuators act(*pair.b, world().bus_config);
+    for (std::size_t j = 0; j < world().model.num_joints(); ++j)
+      act.motor(j).q_rad = world().q[static_cast<Eigen::Index>(j)];
+    run_ticks(state, *pair.a, [&] { act.serve(); });
+  }
 }
 
-void BM_TickSocketPairBus(benchmark::State& state) {
-  auto pair = bus::UnixCanBus::make_socket_pair();
-  test::FakeActuators act(*pair.b, world().bus_config);
-  for (std::size_t j = 0; j < world().model.num_joints(); ++j)
-    act.motor(j).q_rad = world().q[static_cast<Eigen::Index>(j)];
-  run_ticks(state, *pair.a, [&] { act.serve(); });
-}
-
-void BM_BaselineStiffnessLawOnly(benchmark::State& state) {
+// The baseline of both: the stiffness law alone on the same model and joints.
+void BM_Tick_Baseline(benchmark::State& state) {
   World& w = world();
   robot::RobotWorkspace ws(w.model);
   StiffnessOutput out;
@@ -180,9 +187,11 @@ void BM_BaselineStiffnessLawOnly(benchmark::State& state) {
   report(state, h);
 }
 
-BENCHMARK(BM_BaselineStiffnessLawOnly)->Iterations(200000);
-BENCHMARK(BM_TickMemoryBus)->Iterations(200000);
-BENCHMARK(BM_TickSocketPairBus)->Iterations(50000);
+// No fixed iteration counts: Google Benchmark appends them to the names ("/iterations:N"), and
+// the baseline pairing needs BM_Tick_Baseline to be the plain family name.
+BENCHMARK(BM_Tick_Baseline);
+BENCHMARK_CAPTURE(BM_Tick, MemoryBus, BusKind::kMemory);
+BENCHMARK_CAPTURE(BM_Tick, SocketPairBus, BusKind::kSocketPair);
 
 }  // namespace
 }  // namespace imp::control

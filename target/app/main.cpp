@@ -288,7 +288,8 @@ struct TickStats {
   static constexpr const char* kCsvHeader =
       "t_ns,mode,blending,path_finished,path_time_s,u_m,v_m,planned_x,planned_y,planned_z,"
       "desired_qw,desired_qx,desired_qy,desired_qz,tool_x,tool_y,tool_z,tool_qw,tool_qx,"
-      "tool_qy,tool_qz,offset_m,snapshot_age_ns,contact_force_n\n";
+      "tool_qy,tool_qz,offset_m,snapshot_age_ns,contact_force_n,snapshot_sequence,wake_latency_ns,"
+      "compute_ns\n";
 
   void add(const control::Telemetry& t) {
     const std::lock_guard<std::mutex> lock(mutex);
@@ -308,13 +309,15 @@ struct TickStats {
     const auto& tq = t.tool_quaternion_wxyz;
     std::fprintf(csv,
                  "%lld,%s,%d,%d,%.6f,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,%.7g,"
-                 "%.7g,%.7g,%.7g,%.7g,%.7g,%lld,%.4g\n",
+                 "%.7g,%.7g,%.7g,%.7g,%.7g,%lld,%.4g,%llu,%lld,%lld\n",
                  static_cast<long long>(t.now_ns), std::string(control::to_string(t.mode)).c_str(),
                  t.blending ? 1 : 0, t.path_finished ? 1 : 0, t.path_time_s, t.canonical.x(),
                  t.canonical.y(), t.planned_position_m.x(), t.planned_position_m.y(),
                  t.planned_position_m.z(), dq[0], dq[1], dq[2], dq[3], t.tool_position_m.x(),
                  t.tool_position_m.y(), t.tool_position_m.z(), tq[0], tq[1], tq[2], tq[3],
-                 t.offset_m, static_cast<long long>(t.snapshot_age_ns), t.contact_force_n);
+                 t.offset_m, static_cast<long long>(t.snapshot_age_ns), t.contact_force_n,
+                 static_cast<unsigned long long>(t.snapshot_sequence),
+                 static_cast<long long>(t.wake_latency_ns), static_cast<long long>(t.compute_ns));
   }
 };
 

@@ -335,8 +335,18 @@ LatencyRun run_latency(const LatencyOptions& options) {
   if (!ct.start(argv, ct_log, ct_log, error)) {
     run.cyclictest_problem = error;
   }
-  run.loop = options.loop == LoopKind::kTarget ? run_target_loop(options, options.urdf)
-                                               : run_reference_loop(options);
+  switch (options.loop) {
+    case LoopKind::kTarget:
+      run.loop = run_target_loop(options, options.urdf);
+      break;
+    case LoopKind::kReference:
+      run.loop = run_reference_loop(options);
+      break;
+    case LoopKind::kProcesses:
+      if (!options.external_loop) throw std::logic_error("kProcesses needs external_loop");
+      run.loop = options.external_loop(options);
+      break;
+  }
   if (ct.pid() > 0) {
     if (!ct.wait_for(15.0)) {
       ct.stop();
@@ -390,8 +400,9 @@ LatencyRun run_latency(const LatencyOptions& options) {
       const std::string png = work + "/latency_histogram.png";
       const int rc = report::run_script(py, report::script_path("plot_latency.py"),
                                         {"--csv", csv, "--out", png, "--label",
-                                         options.loop == LoopKind::kTarget ? "target loop"
-                                                                           : "reference loop"},
+                                         options.loop == LoopKind::kReference ? "reference loop"
+                                         : options.loop == LoopKind::kTarget  ? "target loop"
+                                                                              : "imp-target process"},
                                         work + "/plots.log");
       if (rc == 0) {
         run.files.push_back(png);
@@ -423,8 +434,10 @@ std::string format_latency(const LatencyRun& run, const LatencyOptions& options)
                   static_cast<unsigned long long>(s.count));
     out += b;
   };
-  row(options.loop == LoopKind::kTarget ? "target loop: wake-up" : "reference loop: wake-up",
-      run.loop.wake);
+  const char* wake_name = options.loop == LoopKind::kReference ? "reference loop: wake-up"
+                          : options.loop == LoopKind::kTarget  ? "target loop: wake-up"
+                                                               : "imp-target process: wake-up";
+  row(wake_name, run.loop.wake);
   if (run.cyclictest_ran) {
     row("cyclictest: wake-up", run.cyclictest);
     std::snprintf(b, sizeof b, "%-34s %9.2f %9.2f %9.2f %9.2f\n", "ratio loop / cyclictest",
@@ -436,9 +449,15 @@ std::string format_latency(const LatencyRun& run, const LatencyOptions& options)
   } else {
     out += "cyclictest: did not run — " + run.cyclictest_problem + "\n";
   }
-  row(options.loop == LoopKind::kTarget ? "target loop: compute (tick)"
-                                       : "reference loop: compute",
+  row(options.loop == LoopKind::kReference ? "reference loop: compute" : "target: compute (tick)",
       run.loop.compute);
+  if (run.loop.capture_to_use) {
+    const LatencyStats& c = *run.loop.capture_to_use;
+    std::snprintf(b, sizeof b, "%-34s %9.1f %9.1f %9.1f %9.1f %9llu\n", "capture to use [ms]",
+                  1e-3 * c.p50_us, 1e-3 * c.p99_us, 1e-3 * c.p999_us, 1e-3 * c.max_us,
+                  static_cast<unsigned long long>(c.count));
+    out += b;
+  }
   out += "\nloop measured: " + run.loop.label + "\n";
   std::snprintf(b, sizeof b, "missed deadlines (ticks > 1 period late, skipped): %llu\n",
                 static_cast<unsigned long long>(run.loop.missed_deadlines));
@@ -447,6 +466,12 @@ std::string format_latency(const LatencyRun& run, const LatencyOptions& options)
   if (run.cyclictest_ran) {
     std::snprintf(b, sizeof b, "goal (DESIGN §9): loop p99 within 1.2× of cyclictest's: %s (%.2f×)\n",
                   run.p99_ratio <= 1.2 ? "PASS" : "FAIL", run.p99_ratio);
+    out += b;
+  }
+  if (run.loop.capture_to_use && run.loop.capture_to_use->count > 0) {
+    const double p99_ms = 1e-3 * run.loop.capture_to_use->p99_us;
+    std::snprintf(b, sizeof b, "goal (DESIGN §9): capture→use p99 ≤ 45 ms: %s (%.1f ms)\n",
+                  p99_ms <= 45.0 ? "PASS" : "FAIL", p99_ms);
     out += b;
   }
   for (const std::string& f : run.files) out += "wrote " + f + "\n";
@@ -469,6 +494,7 @@ Json latency_json(const LatencyRun& run, const LatencyOptions& options) {
   j.set("cyclictest_problem", run.cyclictest_problem.empty() ? Json() : Json(run.cyclictest_problem));
   j.set("p99_ratio", run.cyclictest_ran ? Json(run.p99_ratio) : Json());
   j.set("p99_within_1_2x", run.cyclictest_ran ? Json(run.p99_ratio <= 1.2) : Json());
+  j.set("capture_to_use", run.loop.capture_to_use ? stats_json(*run.loop.capture_to_use) : Json());
   return j;
 }
 

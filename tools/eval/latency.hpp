@@ -11,6 +11,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,7 +20,10 @@
 
 namespace imp::eval {
 
-enum class LoopKind { kTarget, kReference };
+/// kProcesses: imp-target as its own process in the three-process run (imp sim, imp host,
+/// imp-target over DDS), measured from its telemetry; the caller supplies the runner
+/// (LatencyOptions::external_loop).
+enum class LoopKind { kTarget, kReference, kProcesses };
 
 struct LatencyOptions {
   LoopKind loop = LoopKind::kTarget;
@@ -31,6 +36,8 @@ struct LatencyOptions {
   std::string cyclictest = "cyclictest";
   std::string out_dir;              ///< histograms (CSV, PNG) and results.json; empty: none
   std::int64_t histogram_max_us = 20000;  ///< latencies above are counted as overflows
+  /// Runs the loop measured when loop == kProcesses (while cyclictest runs).
+  std::function<struct LoopResult(const LatencyOptions&)> external_loop;
 };
 
 /// Percentiles of a latency distribution [µs].
@@ -60,6 +67,8 @@ struct LoopResult {
   LatencyStats compute;
   std::uint64_t missed_deadlines = 0;  ///< ticks that started more than a period late
   std::string notes;                   ///< settings not obtained (mlockall …)
+  /// kProcesses: camera capture → the first tick that used the snapshot [µs].
+  std::optional<LatencyStats> capture_to_use;
 };
 /// Runs the reference loop for options.seconds. Throws std::runtime_error when SCHED_FIFO
 /// cannot be set.

@@ -114,12 +114,14 @@ dryrun::BatchJob table3_job(const sim::Scenario& base, report::PaperReport& pape
   auto demo = std::make_shared<dryrun::Demonstration>();
   demo->start_s = 3.0;
   demo->duration_s = 16.0;
-  // Geodesic polar coordinates about the pole: ρ between 1.5 and 3 cm (inside the 3.5 cm
-  // patch, away from the pole where φ is ill-conditioned), three petals, one turn in 16 s
-  // (about 1.1 cm/s), starting where the hold task below puts the tool.
+  // Geodesic polar coordinates about the pole: ρ between 1.5 and 2.5 cm, three petals, one
+  // turn in 16 s (about 0.9 cm/s), starting where the hold task below puts the tool. It stays
+  // as far from the seed as the paper's circle: the patch (triangles within 3.5 cm, 1.5 cm
+  // edges) does not cover a full disc of 3 cm, and points beyond its rim are clamped onto it
+  // (the replays print how many); and away from the pole, where φ is ill-conditioned.
   const double w = 2.0 * std::numbers::pi / demo->duration_s;
   demo->hand_path = [=](double t) {
-    const double rho = 0.0225 + 0.0075 * std::sin(3.0 * w * t), psi = w * t;
+    const double rho = 0.02 + 0.005 * std::sin(3.0 * w * t), psi = w * t;
     const double theta = rho / radius;
     const Eigen::Vector3d dir(std::sin(theta) * std::cos(psi), std::sin(theta) * std::sin(psi),
                               std::cos(theta));
@@ -128,7 +130,7 @@ dryrun::BatchJob table3_job(const sim::Scenario& base, report::PaperReport& pape
   // Before the demonstration the controller holds the tool over the loop's start point (a
   // circle so slow that it does not move): the person takes the arm from there.
   dryrun::TaskSpec hold;
-  hold.radius_m = 0.0225;
+  hold.radius_m = 0.02;
   hold.lap_time_s = 600.0;
   hold.offset_m = offset;
 
@@ -151,7 +153,7 @@ dryrun::BatchJob table3_job(const sim::Scenario& base, report::PaperReport& pape
         "Table III: the demonstration is made by a simulated person: a spring-damper (" +
         std::to_string(static_cast<int>(demo->stiffness_n_per_m)) +
         " N/m) from the hand to the tool tip, the hand moving along a three-petal loop around "
-        "the pole (geodesic radius 1.5–3 cm, one turn in 16 s) at +3 cm over the still "
+        "the pole (geodesic radius 1.5–2.5 cm, one turn in 16 s) at +3 cm over the still "
         "R = 11 cm balloon, while the controller is in TEACH (gravity compensation only) and "
         "records the tool path in the SCS. The recording is replayed as an SCS task on each "
         "column's balloon (whose SCS is made at its own first frame); the errors are those of "
@@ -181,8 +183,17 @@ dryrun::BatchJob table3_job(const sim::Scenario& base, report::PaperReport& pape
       const auto& col = eval::paper::kTable3Columns[c];
       replays.push_back(make_job(condition_scenario(base, col.still_radius_m, col.frequency_hz),
                                  rec.task, "Table III replay", false, 2.0 + rec.recorded_s,
-                                 [&paper, c](dryrun::ExperimentResult&& rr) {
+                                 [&paper, &table3_text, c](dryrun::ExperimentResult&& rr) {
                                    paper.table3.conditions[c] = eval::evaluate_run(rr.samples);
+                                   char l[160];
+                                   std::snprintf(l, sizeof l,
+                                                 "replay %s: %zu ticks evaluated, %llu path "
+                                                 "points clamped onto the patch rim\n",
+                                                 eval::paper::kTable3Columns[c].label,
+                                                 rr.samples.size(),
+                                                 static_cast<unsigned long long>(
+                                                     rr.ticks.planner_outside));
+                                   table3_text += l;
                                  }));
     }
     return replays;

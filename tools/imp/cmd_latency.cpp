@@ -9,6 +9,7 @@
 
 #include "tools/eval/latency.hpp"
 #include "tools/imp/command.hpp"
+#include "tools/imp/dry_run_processes.hpp"
 
 namespace imp::cli {
 namespace {
@@ -27,8 +28,15 @@ constexpr const char* kHelp =
     "  --seconds N        run length, 1..3600 (required)\n"
     "  --priority P       SCHED_FIFO priority of both, 1..99 (default 80)\n"
     "  --period-us U      period (default 5000 = 200 Hz)\n"
-    "  --loop KIND        target (default) or reference: a loop of the same discipline with\n"
-    "                     a stand-in compute instead of the controller\n"
+    "  --loop KIND        target (default): the controller's RealtimeLoop in this process;\n"
+    "                     reference: a loop of the same discipline with a stand-in compute;\n"
+    "                     processes: imp-target as its own process in real-time mode in the\n"
+    "                     three-process run (imp sim publishing camera frames over DDS and\n"
+    "                     running the actuators, imp host --source dds --publish), measured\n"
+    "                     from its telemetry, with the end-to-end capture → use latency\n"
+    "  --scenario FILE    processes: the simulator's scenario (default tools/scenarios/default.toml)\n"
+    "  --pipeline FILE    processes: the host pipeline (default tools/dryrun/pipeline.toml)\n"
+    "  --imp-target PATH  processes: the controller binary (default: the build tree's)\n"
     "  --work-us W        reference loop: stand-in compute per tick (default 20)\n"
     "  --urdf FILE        target loop: the arm model (default: target/robot/imp_arm5.urdf)\n"
     "  --cpu C            pin both to CPU C (default: not pinned)\n"
@@ -57,6 +65,7 @@ std::int64_t parse_integer(const std::string& option, const char* text) {
 
 int run_latency(int argc, char** argv) {
   eval::LatencyOptions o;
+  ProcessLoopFiles files;
   bool json = false;
   bool have_seconds = false;
   for (int i = 1; i < argc; ++i) {
@@ -81,9 +90,17 @@ int run_latency(int argc, char** argv) {
         o.loop = eval::LoopKind::kTarget;
       } else if (kind == "reference") {
         o.loop = eval::LoopKind::kReference;
+      } else if (kind == "processes") {
+        o.loop = eval::LoopKind::kProcesses;
       } else {
-        throw std::invalid_argument("--loop: '" + kind + "' is not target or reference");
+        throw std::invalid_argument("--loop: '" + kind + "' is not target, reference or processes");
       }
+    } else if (a == "--scenario") {
+      files.scenario_file = value();
+    } else if (a == "--pipeline") {
+      files.pipeline_file = value();
+    } else if (a == "--imp-target") {
+      files.imp_target = value();
     } else if (a == "--urdf") {
       o.urdf = value();
     } else if (a == "--work-us") {
@@ -101,6 +118,14 @@ int run_latency(int argc, char** argv) {
     }
   }
   if (!have_seconds) throw std::invalid_argument("--seconds N is required (imp latency --help)");
+  if (o.loop == eval::LoopKind::kProcesses) {
+    if (files.scenario_file.empty()) files.scenario_file = source_file("tools/scenarios/default.toml");
+    if (files.pipeline_file.empty()) files.pipeline_file = source_file("tools/dryrun/pipeline.toml");
+    files.out_dir = o.out_dir.empty() ? "/tmp/imp-latency-processes" : o.out_dir + "/processes";
+    o.external_loop = [&files](const eval::LatencyOptions& lo) {
+      return run_processes_loop(lo, files);
+    };
+  }
   if (!json) {
     std::fprintf(stderr, "imp latency: measuring for %.0f s (loop and cyclictest together)...\n",
                  o.seconds);

@@ -79,7 +79,7 @@ Telemetry read_telemetry(const std::string& path, const sim::Scenario& scenario,
   Telemetry t;
   while (std::getline(in, line)) {
     const std::vector<std::string> f = split_csv(line);
-    if (f.size() != 24) continue;
+    if (f.size() != 27) continue;
     ++t.ticks;
     if (f[1] != "TRACKING") continue;
     ++t.tracking;
@@ -111,56 +111,42 @@ void write_text(const std::string& path, const std::string& text) {
 
 }  // namespace
 
-int run_dry_run_processes(const ProcessesRun& run) {
-  const sim::Scenario scenario = sim::load_scenario(run.scenario_file);
-  if (run.task.kind != dryrun::PathKind::kCircle || run.task.ramp_rate_m_per_s != 0.0) {
-    throw std::invalid_argument(
-        "--processes runs circle tasks at a constant offset (the target's [task] file)");
-  }
-  if (run.task.space == geo::Space::kScs) {
-    throw std::invalid_argument("--processes evaluates DCS tasks only (no SCS material points)");
-  }
-  const double seconds = run.seconds > 0.0 ? run.seconds : scenario.run.duration_s;
+ProcessChain::~ProcessChain() {
+  host.stop();
+  controller.stop(3.0);
+  sim.stop();
+  std::error_code ec;
+  if (!socket_dir.empty()) fs::remove_all(socket_dir, ec);
+}
+
+void ProcessChain::start(const ChainOptions& o) {
   const std::string imp = self_exe();
-  const std::string target = run.imp_target.empty()
-                                 ? (fs::path(imp).parent_path().parent_path() / "target" / "app" /
-                                    "imp-target")
-                                       .string()
-                                 : run.imp_target;
+  const std::string target =
+      o.imp_target.empty()
+          ? (fs::path(imp).parent_path().parent_path() / "target" / "app" / "imp-target").string()
+          : o.imp_target;
   if (::access(target.c_str(), X_OK) != 0) {
     throw std::runtime_error("imp-target not found at '" + target + "' (build it, or --imp-target)");
   }
-  fs::create_directories(run.out_dir);
-  const std::string out = fs::absolute(run.out_dir).string();
+  fs::create_directories(o.out_dir);
+  out = fs::absolute(o.out_dir).string();
   // Unix socket paths are short (108 bytes): the socket lives in a private /tmp folder.
   std::string tmpl = (fs::temp_directory_path() / "imp-processes-XXXXXX").string();
   if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+  socket_dir = tmpl;
   const std::string socket = tmpl + "/can.sock";
-  struct Cleanup {
-    std::string dir;
-    ~Cleanup() {
-      std::error_code ec;
-      fs::remove_all(dir, ec);
-    }
-  } cleanup{tmpl};
+  seconds = o.seconds;
 
-  char task_toml[512];
-  std::snprintf(task_toml, sizeof task_toml,
-                "[task]\nkind = \"circle\"\nspace = \"dcs\"\nradius = %.6f\nspeed = %.6f\n"
-                "offset = %.6f\n",
-                run.task.radius_m, run.task.speed_m_s(), run.task.offset_m);
   char head[512];
   std::snprintf(head, sizeof head,
-                "# written by imp dry-run --processes\nseconds = %.1f\nstatus_period = 1.0\n"
+                "# written by imp (three-process run)\nseconds = %.1f\nstatus_period = 1.0\n"
                 "can = \"unix:%s\"\n[input]\nsource = \"dds\"\n[link]\nmax_clock_offset = 0.5\n",
-                seconds + 1.5, socket.c_str());
-  write_text(out + "/target.toml", std::string(head) + task_toml);
+                o.seconds + 1.5, socket.c_str());
+  write_text(out + "/target.toml", std::string(head) + o.target_toml);
 
-  const std::string secs = std::to_string(seconds);
-  eval::ChildProcess sim, controller, host;
   std::string error;
-  if (!sim.start({imp, "sim", "--scenario", run.scenario_file, "--can-socket", socket,
-                  "--publish-frames", "--seconds", std::to_string(seconds + 3.0),
+  if (!sim.start({imp, "sim", "--scenario", o.scenario_file, "--can-socket", socket,
+                  "--publish-frames", "--seconds", std::to_string(o.seconds + 3.0),
                   "--connect-timeout", "20", "--quiet"},
                  out + "/sim.out", out + "/sim.out", error)) {
     throw std::runtime_error("imp sim: " + error);
@@ -176,24 +162,22 @@ int run_dry_run_processes(const ProcessesRun& run) {
                         out + "/target.out", out + "/target.out", error)) {
     throw std::runtime_error("imp-target: " + error);
   }
-  if (!host.start({imp, "host", "--source", "dds", "--config", run.pipeline_file, "--publish",
-                   "--quiet", "--seconds", secs, "--out", out + "/snapshots.bin"},
+  if (!host.start({imp, "host", "--source", "dds", "--config", o.pipeline_file, "--publish",
+                   "--quiet", "--seconds", std::to_string(o.seconds), "--out",
+                   out + "/snapshots.bin"},
                   out + "/host.out", out + "/host.out", error)) {
     throw std::runtime_error("imp host: " + error);
   }
-  if (!run.quiet) {
-    std::fprintf(stderr,
-                 "imp dry-run --processes: imp sim, imp-target and imp host running (outputs in "
-                 "%s)\n",
-                 out.c_str());
-  }
+}
+
+void ProcessChain::wait(bool progress) {
   const auto t0 = std::chrono::steady_clock::now();
   const double limit_s = seconds + 60.0;
   while (sim.running() || controller.running() || host.running()) {
     const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (t > limit_s) break;
-    if (!run.quiet) {
-      std::fprintf(stderr, "\rimp dry-run --processes: %5.1f s (run %.0f s): sim %s, target %s, host %s ",
+    if (progress) {
+      std::fprintf(stderr, "\rimp: three processes %5.1f s (run %.0f s): sim %s, target %s, host %s ",
                    t, seconds, sim.running() ? "running" : "done",
                    controller.running() ? "running" : "done", host.running() ? "running" : "done");
       std::fflush(stderr);
@@ -203,22 +187,64 @@ int run_dry_run_processes(const ProcessesRun& run) {
     (void)host.wait_for(0.0);
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
   }
-  if (!run.quiet) std::fputs("\n", stderr);
+  if (progress) std::fputs("\n", stderr);
   host.stop();
   controller.stop(3.0);
   sim.stop();
+}
 
+long long ProcessChain::sim_start_ns() const {
   const std::string sim_out = eval::read_file(out + "/sim.out");
-  const std::string target_out = eval::read_file(out + "/target.out");
-  const std::string host_out = eval::read_file(out + "/host.out");
-  long long sim_start = 0;
+  long long start = 0;
   if (const std::size_t at = sim_out.find("sim time 0 at monotonic "); at != std::string::npos) {
-    sim_start = std::strtoll(sim_out.c_str() + at + 24, nullptr, 10);
+    start = std::strtoll(sim_out.c_str() + at + 24, nullptr, 10);
   }
-  if (sim_start <= 0) {
+  if (start <= 0) {
     throw std::runtime_error("imp sim did not report its clock (see " + out + "/sim.out):\n" +
                              sim_out);
   }
+  return start;
+}
+
+int run_dry_run_processes(const ProcessesRun& run) {
+  const sim::Scenario scenario = sim::load_scenario(run.scenario_file);
+  if (run.task.kind != dryrun::PathKind::kCircle || run.task.ramp_rate_m_per_s != 0.0) {
+    throw std::invalid_argument(
+        "--processes runs circle tasks at a constant offset (the target's [task] file)");
+  }
+  if (run.task.space == geo::Space::kScs) {
+    throw std::invalid_argument("--processes evaluates DCS tasks only (no SCS material points)");
+  }
+  const double seconds = run.seconds > 0.0 ? run.seconds : scenario.run.duration_s;
+  char task_toml[512];
+  std::snprintf(task_toml, sizeof task_toml,
+                "[task]\nkind = \"circle\"\nspace = \"dcs\"\nradius = %.6f\nspeed = %.6f\n"
+                "offset = %.6f\n",
+                run.task.radius_m, run.task.speed_m_s(), run.task.offset_m);
+  ChainOptions co;
+  co.scenario_file = run.scenario_file;
+  co.pipeline_file = run.pipeline_file;
+  co.out_dir = run.out_dir;
+  co.seconds = seconds;
+  co.imp_target = run.imp_target;
+  co.target_toml = task_toml;
+  ProcessChain chain;
+  chain.start(co);
+  if (!run.quiet) {
+    std::fprintf(stderr,
+                 "imp dry-run --processes: imp sim, imp-target and imp host running (outputs in "
+                 "%s)\n",
+                 chain.out.c_str());
+  }
+  chain.wait(!run.quiet);
+  const std::string& out = chain.out;
+  eval::ChildProcess& sim = chain.sim;
+  eval::ChildProcess& controller = chain.controller;
+  eval::ChildProcess& host = chain.host;
+  const std::string sim_out = eval::read_file(out + "/sim.out");
+  const std::string target_out = eval::read_file(out + "/target.out");
+  const std::string host_out = eval::read_file(out + "/host.out");
+  const long long sim_start = chain.sim_start_ns();
   const Telemetry tel = read_telemetry(out + "/telemetry.csv", scenario, sim_start, run.task.space);
   const eval::RunMetrics metrics = eval::evaluate_run(tel.samples);
 
@@ -262,6 +288,67 @@ int run_dry_run_processes(const ProcessesRun& run) {
   const bool ok = sim.exit_code() == 0 && controller.exit_code() == 0 && host.exit_code() == 0 &&
                   !tel.samples.empty();
   return ok ? 0 : 1;
+}
+
+}  // namespace imp::cli
+
+namespace imp::cli {
+
+eval::LoopResult run_processes_loop(const eval::LatencyOptions& o, const ProcessLoopFiles& files) {
+  char rt[512];
+  std::snprintf(rt, sizeof rt,
+                "[realtime]\nsched_fifo = true\nenforce_sched_fifo = true\npriority = %d\n"
+                "lock_memory = true\ncpu = %d\n",
+                o.priority, o.cpu);
+  ChainOptions co;
+  co.scenario_file = files.scenario_file;
+  co.pipeline_file = files.pipeline_file;
+  co.out_dir = files.out_dir;
+  co.seconds = o.seconds;
+  co.imp_target = files.imp_target;
+  co.target_toml = rt;
+  if (o.period_us != 5000) {
+    throw std::invalid_argument("--loop processes runs imp-target at its 200 Hz (--period-us 5000)");
+  }
+  ProcessChain chain;
+  chain.start(co);
+  chain.wait(false);
+  if (chain.controller.exit_code() != 0) {
+    throw std::runtime_error("imp-target exited with " +
+                             std::to_string(chain.controller.exit_code()) + ":\n" +
+                             eval::read_file(chain.out + "/target.out"));
+  }
+  std::ifstream in(chain.out + "/telemetry.csv");
+  if (!in) throw std::runtime_error(chain.out + "/telemetry.csv: cannot read");
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::int64_t> wake, compute, capture;
+  unsigned long long last_sequence = 0;
+  eval::LoopResult r;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> f = split_csv(line);
+    if (f.size() != 27) continue;
+    const long long age = std::strtoll(f[22].c_str(), nullptr, 10);
+    const unsigned long long seq = std::strtoull(f[24].c_str(), nullptr, 10);
+    const long long w = std::strtoll(f[25].c_str(), nullptr, 10);
+    const long long c = std::strtoll(f[26].c_str(), nullptr, 10);
+    if (w >= 0) {
+      wake.push_back(w);
+      if (w > o.period_us * 1000) ++r.missed_deadlines;
+    }
+    compute.push_back(c);
+    if (seq != 0 && seq != last_sequence && age >= 0) capture.push_back(age);
+    last_sequence = seq;
+  }
+  r.label = "imp-target as its own process (SCHED_FIFO, mlockall) in the three-process run: "
+            "imp sim publishing camera frames, imp host --source dds --publish; outputs in " +
+            chain.out;
+  r.wake = eval::stats_from_samples_ns(std::move(wake), o.histogram_max_us);
+  r.compute = eval::stats_from_samples_ns(std::move(compute), o.histogram_max_us);
+  r.capture_to_use = eval::stats_from_samples_ns(std::move(capture), o.histogram_max_us);
+  r.notes = lines_with(eval::read_file(chain.out + "/target.out"), "real-time:");
+  if (!r.notes.empty() && r.notes.back() == '\n') r.notes.pop_back();
+  return r;
 }
 
 }  // namespace imp::cli

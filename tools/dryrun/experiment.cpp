@@ -64,7 +64,9 @@ class HostSide final : public sim::FrameSink {
       : options_(options),
         simulation_(simulation),
         pipeline_(config, [this]() { return simulation_.now_ns(); }),
-        robot_free_renderer_(scenario.camera, scenario.object, scenario.scene) {
+        robot_free_renderer_(scenario.camera, scenario.object, scenario.scene),
+        centre_(scenario.object.center_base_m[0], scenario.object.center_base_m[1],
+                scenario.object.center_base_m[2]) {
     if (options.baselines) {
       baseline_front_ = std::make_unique<host::Pipeline>(
           config, [this]() { return simulation_.now_ns(); });
@@ -97,6 +99,13 @@ class HostSide final : public sim::FrameSink {
     if (out.state != nullptr) {
       visible_sum += out.quality.visible_fraction;
       ++visible_count;
+    }
+    if (out.tracked != nullptr && out.tracked->positions_m.size() == out.tracked->visible.size()) {
+      for (std::size_t v = 0; v < out.tracked->positions_m.size(); ++v) {
+        const Eigen::Vector3d d = out.tracked->positions_m[v] - centre_;
+        if (d.z() < 0.2 * truth.radius_m) continue;  // the base and the rim
+        (out.tracked->visible[v] ? dome_visible : dome_occluded).add(d.norm() - truth.radius_m);
+      }
     }
     if (options_.baselines) {
       if (front_.ok) dvpo_cloud = front_.cloud;
@@ -131,6 +140,7 @@ class HostSide final : public sim::FrameSink {
   double visible_sum = 0.0;
   std::size_t visible_count = 0;
   double scs_radius_m = -1.0;  ///< true R when the SCS was made (the first topology's frame)
+  eval::StatsAccumulator dome_visible, dome_occluded;  ///< tracker radial errors [m]
 
  private:
   const ExperimentOptions& options_;
@@ -141,6 +151,7 @@ class HostSide final : public sim::FrameSink {
   host::RgbdFrame free_frame_;
   sim::FrameGroundTruth free_truth_;
   host::FrontResult front_, free_front_;
+  Eigen::Vector3d centre_;
 };
 
 /// Uniform inflation: a material point keeps its direction from the centre, so the SCS point
@@ -404,6 +415,8 @@ ExperimentResult run_experiment(const sim::Scenario& scenario, const control::Ta
   result.tick_compute = summarize(tick_compute_s);
   result.mean_visible_fraction =
       host.visible_count == 0 ? 0.0 : host.visible_sum / static_cast<double>(host.visible_count);
+  result.tracking_error_visible_m = host.dome_visible.stats();
+  result.tracking_error_occluded_m = host.dome_occluded.stats();
   if (options.demonstration != nullptr) {
     result.demonstration = hand.result(controller, task, centre, host.scs_radius_m,
                                        simulation.world());

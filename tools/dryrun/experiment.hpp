@@ -96,6 +96,11 @@ struct ExperimentResult {
   TimingSummary segmentation_time, tracking_time;
   TimingSummary tick_compute;               ///< controller tick compute time (wall)
   double mean_visible_fraction = 0.0;       ///< tracker's visible fraction of the patch
+  /// The FEM tracker's error on the object's dome (surface vertices above 0.2 R over the
+  /// centre), split by whether the vertex had a data term that frame: radial error
+  /// |p − c| − R(t) against the true sphere, over every tracked frame. Occluded vertices follow
+  /// the elastic forces only (the paper's contribution 3).
+  eval::ErrorStats tracking_error_visible_m, tracking_error_occluded_m;
   std::optional<DemonstrationResult> demonstration;  ///< with options.demonstration
 };
 

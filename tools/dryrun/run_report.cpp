@@ -72,6 +72,13 @@ EvaluatedRun evaluate(const sim::Scenario& scenario, const TaskSpec& task,
                 static_cast<unsigned long long>(r.pipeline.tracking_lost),
                 100.0 * r.mean_visible_fraction, 1e3 * options.host_latency_s);
   out << line;
+  const eval::ErrorStats& tv = r.tracking_error_visible_m;
+  const eval::ErrorStats& to = r.tracking_error_occluded_m;
+  std::snprintf(line, sizeof line,
+                "FEM tracking, dome vertices against the true sphere (|p-c| - R): visible RMSE "
+                "%.2f mm (mean %+.2f, n %zu), occluded RMSE %.2f mm (mean %+.2f, n %zu)\n",
+                1e3 * tv.rmse, 1e3 * tv.mean, tv.count, 1e3 * to.rmse, 1e3 * to.mean, to.count);
+  out << line;
   out << "timing (this machine, wall clock):\n"
       << format_timing("host pipeline/frame", r.pipeline_time)
       << format_timing("  segmentation", r.segmentation_time)
@@ -102,6 +109,8 @@ EvaluatedRun evaluate(const sim::Scenario& scenario, const TaskSpec& task,
   host.set("segmentation_lost", r.pipeline.segmentation_lost);
   host.set("tracking_lost", r.pipeline.tracking_lost);
   host.set("mean_visible_fraction", r.mean_visible_fraction);
+  host.set("tracking_error_visible_mm", report::stats_json(r.tracking_error_visible_m, 1e3));
+  host.set("tracking_error_occluded_mm", report::stats_json(r.tracking_error_occluded_m, 1e3));
   host.set("modelled_latency_ms", 1e3 * options.host_latency_s);
   host.set("pipeline_time", timing_json(r.pipeline_time));
   host.set("segmentation_time", timing_json(r.segmentation_time));

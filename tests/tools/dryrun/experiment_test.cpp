@@ -47,6 +47,12 @@ TEST(Experiment, ShortBreathingRunMeetsLooseBoundsInEveryStage) {
   EXPECT_GT(r.mean_visible_fraction, 0.2);
   EXPECT_LT(r.mean_visible_fraction, 0.95) << "the arm should occlude part of the patch";
   ASSERT_GT(r.samples.size(), 1000u) << "TRACKING should start within the first second";
+  // The tracker on the dome, where it sees the object and where it does not (a run measures
+  // 0.4 mm visible, 0.1 mm occluded).
+  EXPECT_GT(r.tracking_error_visible_m.count, 1000u);
+  EXPECT_GT(r.tracking_error_occluded_m.count, 1000u);
+  EXPECT_LT(r.tracking_error_visible_m.rmse, 0.002);
+  EXPECT_LT(r.tracking_error_occluded_m.rmse, 0.003);
 
   const eval::RunMetrics m = eval::evaluate_run(r.samples);
   EXPECT_EQ(m.rejected(), 0u);

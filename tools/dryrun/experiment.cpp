@@ -101,10 +101,27 @@ class HostSide final : public sim::FrameSink {
       ++visible_count;
     }
     if (out.tracked != nullptr && out.tracked->positions_m.size() == out.tracked->visible.size()) {
+      double patch_sq[2] = {0.0, 0.0};  // [occluded, visible]
+      std::size_t patch_n[2] = {0, 0};
       for (std::size_t v = 0; v < out.tracked->positions_m.size(); ++v) {
         const Eigen::Vector3d d = out.tracked->positions_m[v] - centre_;
         if (d.z() < 0.2 * truth.radius_m) continue;  // the base and the rim
-        (out.tracked->visible[v] ? dome_visible : dome_occluded).add(d.norm() - truth.radius_m);
+        const double e = d.norm() - truth.radius_m;
+        const int seen = out.tracked->visible[v] ? 1 : 0;
+        (seen ? dome_visible : dome_occluded).add(e);
+        if (d.z() >= std::cos(kPatchPolarRad) * d.norm()) {
+          patch_sq[seen] += e * e;
+          ++patch_n[seen];
+        }
+      }
+      if (frame.capture_time_ns >= 1'000'000'000) {
+        for (int seen = 0; seen < 2; ++seen) {
+          if (patch_n[seen] == 0) continue;
+          const double rms = std::sqrt(patch_sq[seen] / static_cast<double>(patch_n[seen]));
+          double& worst = seen ? patch_visible_worst : patch_occluded_worst;
+          worst = std::max(worst, rms);
+        }
+        if (patch_n[0] > 0) ++patch_frames_with_occluded;
       }
     }
     if (options_.baselines) {
@@ -141,6 +158,9 @@ class HostSide final : public sim::FrameSink {
   std::size_t visible_count = 0;
   double scs_radius_m = -1.0;  ///< true R when the SCS was made (the first topology's frame)
   eval::StatsAccumulator dome_visible, dome_occluded;  ///< tracker radial errors [m]
+  double patch_visible_worst = 0.0, patch_occluded_worst = 0.0;  ///< worst frame RMS [m]
+  std::size_t patch_frames_with_occluded = 0;
+  static constexpr double kPatchPolarRad = 0.35;
 
  private:
   const ExperimentOptions& options_;
@@ -417,6 +437,9 @@ ExperimentResult run_experiment(const sim::Scenario& scenario, const control::Ta
       host.visible_count == 0 ? 0.0 : host.visible_sum / static_cast<double>(host.visible_count);
   result.tracking_error_visible_m = host.dome_visible.stats();
   result.tracking_error_occluded_m = host.dome_occluded.stats();
+  result.patch_visible_worst_frame_rms_m = host.patch_visible_worst;
+  result.patch_occluded_worst_frame_rms_m = host.patch_occluded_worst;
+  result.patch_frames_with_occluded = host.patch_frames_with_occluded;
   if (options.demonstration != nullptr) {
     result.demonstration = hand.result(controller, task, centre, host.scs_radius_m,
                                        simulation.world());

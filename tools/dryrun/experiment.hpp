@@ -101,6 +101,10 @@ struct ExperimentResult {
   /// |p − c| − R(t) against the true sphere, over every tracked frame. Occluded vertices follow
   /// the elastic forces only (the paper's contribution 3).
   eval::ErrorStats tracking_error_visible_m, tracking_error_occluded_m;
+  /// The same on the patch region (vertices within 0.35 rad of the pole: the 3.5 cm patch at
+  /// R = 10 cm) per frame: the worst frame's RMS after the first second, visible and occluded.
+  double patch_visible_worst_frame_rms_m = 0.0, patch_occluded_worst_frame_rms_m = 0.0;
+  std::size_t patch_frames_with_occluded = 0;  ///< frames (after 1 s) with occluded patch vertices
   std::optional<DemonstrationResult> demonstration;  ///< with options.demonstration
 };
 

@@ -79,6 +79,12 @@ EvaluatedRun evaluate(const sim::Scenario& scenario, const TaskSpec& task,
                 "%.2f mm (mean %+.2f, n %zu), occluded RMSE %.2f mm (mean %+.2f, n %zu)\n",
                 1e3 * tv.rmse, 1e3 * tv.mean, tv.count, 1e3 * to.rmse, 1e3 * to.mean, to.count);
   out << line;
+  std::snprintf(line, sizeof line,
+                "  patch region (within 0.35 rad of the pole), worst frame after 1 s: visible RMS "
+                "%.2f mm, occluded RMS %.2f mm (%zu frames had occluded patch vertices)\n",
+                1e3 * r.patch_visible_worst_frame_rms_m, 1e3 * r.patch_occluded_worst_frame_rms_m,
+                r.patch_frames_with_occluded);
+  out << line;
   out << "timing (this machine, wall clock):\n"
       << format_timing("host pipeline/frame", r.pipeline_time)
       << format_timing("  segmentation", r.segmentation_time)
@@ -111,6 +117,9 @@ EvaluatedRun evaluate(const sim::Scenario& scenario, const TaskSpec& task,
   host.set("mean_visible_fraction", r.mean_visible_fraction);
   host.set("tracking_error_visible_mm", report::stats_json(r.tracking_error_visible_m, 1e3));
   host.set("tracking_error_occluded_mm", report::stats_json(r.tracking_error_occluded_m, 1e3));
+  host.set("patch_visible_worst_frame_rms_mm", 1e3 * r.patch_visible_worst_frame_rms_m);
+  host.set("patch_occluded_worst_frame_rms_mm", 1e3 * r.patch_occluded_worst_frame_rms_m);
+  host.set("patch_frames_with_occluded", r.patch_frames_with_occluded);
   host.set("modelled_latency_ms", 1e3 * options.host_latency_s);
   host.set("pipeline_time", timing_json(r.pipeline_time));
   host.set("segmentation_time", timing_json(r.segmentation_time));

@@ -53,6 +53,10 @@ TEST(Experiment, ShortBreathingRunMeetsLooseBoundsInEveryStage) {
   EXPECT_GT(r.tracking_error_occluded_m.count, 1000u);
   EXPECT_LT(r.tracking_error_visible_m.rmse, 0.002);
   EXPECT_LT(r.tracking_error_occluded_m.rmse, 0.003);
+  // Per frame on the patch region (a run: worst frame 0.6 mm visible, 0.3 mm occluded).
+  EXPECT_GT(r.patch_frames_with_occluded, 100u) << "the arm should hide part of the patch";
+  EXPECT_LT(r.patch_visible_worst_frame_rms_m, 0.0015);
+  EXPECT_LT(r.patch_occluded_worst_frame_rms_m, 0.002);
 
   const eval::RunMetrics m = eval::evaluate_run(r.samples);
   EXPECT_EQ(m.rejected(), 0u);

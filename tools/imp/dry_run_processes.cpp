@@ -140,7 +140,10 @@ void ProcessChain::start(const ChainOptions& o) {
   char head[512];
   std::snprintf(head, sizeof head,
                 "# written by imp (three-process run)\nseconds = %.1f\nstatus_period = 1.0\n"
-                "can = \"unix:%s\"\n[input]\nsource = \"dds\"\n[link]\nmax_clock_offset = 0.5\n",
+                "can = \"unix:%s\"\n[input]\nsource = \"dds\"\n[link]\nmax_clock_offset = 0.5\n"
+                "# The simulator's actuators are a normal-priority process on a shared PC: its\n"
+                "# replies can be later than a real bus's (default 0.05 s).\n"
+                "[controller.safety]\ncan_timeout = 0.25\n",
                 o.seconds + 1.5, socket.c_str());
   write_text(out + "/target.toml", std::string(head) + o.target_toml);
 

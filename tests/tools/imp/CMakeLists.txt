@@ -7,10 +7,11 @@ if(IMP_WITH_DDS AND TARGET imp AND TARGET imp-target)
                    $<TARGET_FILE:imp-target> ${PROJECT_SOURCE_DIR})
   set_tests_properties(host_to_target_dds_test PROPERTIES LABELS "integration;native_only"
                        TIMEOUT 120 RESOURCE_LOCK dds)
-  # imp dry-run --processes: imp sim --publish-frames, imp host --source dds, imp-target; 10 s.
+  # imp dry-run --processes: imp sim --publish-frames, imp host --source dds, imp-target; 30 s,
+  # alone on the machine (its real-time figures are asserted).
   add_test(NAME dry_run_processes_test
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/dry_run_processes_test.sh $<TARGET_FILE:imp>
                    ${PROJECT_SOURCE_DIR})
   set_tests_properties(dry_run_processes_test PROPERTIES LABELS "integration;native_only"
-                       TIMEOUT 120 RESOURCE_LOCK dds)
+                       TIMEOUT 180 RUN_SERIAL TRUE)
 endif()

@@ -16,6 +16,7 @@ option(IMP_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 option(IMP_WITH_DDS "Build the Cyclone DDS adapters" ON)
 option(IMP_FUZZ "Build the libFuzzer targets (requires clang)" OFF)
 option(IMP_TEST_PCH "Test executables share a precompiled header of gtest and Eigen (GCC)" ON)
+option(IMP_LIB_PCH "Libraries share a precompiled header of Eigen and std headers (GCC)" ON)
 
 if(IMP_SANITIZE AND IMP_TSAN)
   message(FATAL_ERROR "IMP_SANITIZE and IMP_TSAN cannot be combined")

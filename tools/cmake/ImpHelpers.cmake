@@ -43,6 +43,26 @@ function(imp_warnings target)
   target_compile_options(${target} PRIVATE ${IMP_WARNING_FLAGS})
 endfunction()
 
+# The carrier of the libraries' precompiled header (Eigen and the common standard headers), a
+# static library so that it is compiled with -fPIC like them.
+function(_imp_lib_pch_carrier)
+  if(TARGET imp_lib_pch)
+    return()
+  endif()
+  set(src ${PROJECT_BINARY_DIR}/imp_lib_pch.cpp)
+  if(NOT EXISTS ${src})
+    file(WRITE ${src} "// carrier of the libraries' precompiled header\n")
+  endif()
+  add_library(imp_lib_pch STATIC EXCLUDE_FROM_ALL ${src})
+  target_link_libraries(imp_lib_pch PRIVATE Eigen3::Eigen)
+  target_include_directories(imp_lib_pch PRIVATE ${PROJECT_SOURCE_DIR})
+  imp_warnings(imp_lib_pch)
+  target_precompile_headers(imp_lib_pch PRIVATE
+    <Eigen/Core> <Eigen/Geometry>
+    <algorithm> <array> <cmath> <cstddef> <cstdint> <cstdio> <cstring> <functional> <limits>
+    <memory> <optional> <span> <sstream> <stdexcept> <string> <string_view> <utility> <vector>)
+endfunction()
+
 function(imp_library name)
   cmake_parse_arguments(A "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
   if(A_SOURCES)
@@ -50,6 +70,10 @@ function(imp_library name)
     target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
     target_link_libraries(${name} PUBLIC ${A_DEPS} PRIVATE ${A_PRIVATE_DEPS})
     imp_warnings(${name})
+    if(IMP_LIB_PCH AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+      _imp_lib_pch_carrier()
+      target_precompile_headers(${name} REUSE_FROM imp_lib_pch)
+    endif()
   else()
     add_library(${name} INTERFACE)
     target_include_directories(${name} INTERFACE ${PROJECT_SOURCE_DIR}

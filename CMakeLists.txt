@@ -16,6 +16,7 @@ option(IMP_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 option(IMP_WITH_DDS "Build the Cyclone DDS adapters" ON)
 option(IMP_FUZZ "Build the libFuzzer targets (requires clang)" OFF)
 option(IMP_TEST_PCH "Test executables share a precompiled header of gtest and Eigen (GCC)" ON)
+option(IMP_GOLD "Link with gold (GCC), which links the ~200 executables faster than ld.bfd" ON)
 option(IMP_LIB_PCH "Libraries share a precompiled header of Eigen and std headers (GCC)" ON)
 
 if(IMP_SANITIZE AND IMP_TSAN)
@@ -35,6 +36,14 @@ string(REPLACE "-DNDEBUG" "" CMAKE_CXX_FLAGS_RELWITHDEBINFO "${CMAKE_CXX_FLAGS_R
 
 list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/tools/cmake")
 include(ImpHelpers)
+
+if(IMP_GOLD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX -fuse-ld=gold IMP_HAVE_GOLD)
+  if(IMP_HAVE_GOLD)
+    add_link_options(-fuse-ld=gold)
+  endif()
+endif()
 
 if(IMP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined

@@ -5,8 +5,9 @@ if(IMP_WITH_DDS AND TARGET imp AND TARGET imp-target)
   add_test(NAME host_to_target_dds_test
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/host_to_target_dds_test.sh $<TARGET_FILE:imp>
                    $<TARGET_FILE:imp-target> ${PROJECT_SOURCE_DIR})
+  # Alone on the machine: it asserts mode transitions at real-time ages.
   set_tests_properties(host_to_target_dds_test PROPERTIES LABELS "integration;native_only"
-                       TIMEOUT 120 RESOURCE_LOCK dds)
+                       TIMEOUT 120 RUN_SERIAL TRUE)
   # imp dry-run --processes: imp sim --publish-frames, imp host --source dds, imp-target; 30 s,
   # alone on the machine (its real-time figures are asserted).
   add_test(NAME dry_run_processes_test

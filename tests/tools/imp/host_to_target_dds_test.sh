@@ -27,6 +27,10 @@ status_period = 0.1
 source = "dds"
 [link]
 max_clock_offset = 0.5
+# The loopback actuators are a normal-priority thread on a shared machine: their replies can be
+# later than a real bus's (default 0.05 s). The test is about the link, not the bus.
+[controller.safety]
+can_timeout = 0.25
 TOML
 t0=$(now)
 "$TARGET" --config "$DIR/target.toml" > "$DIR/target.out" 2>&1 &

@@ -10,7 +10,26 @@
 #include <set>
 #include <sstream>
 
+namespace imp::config::detail {
+// Thrown by a failed toml++ internal check (see below); parse_text turns it into a ConfigError.
+struct TomlCheckFailed {
+  const char* check;
+};
+[[noreturn]] void toml_check_failed(const char* check);
+void toml_check_failed(const char* check) { throw TomlCheckFailed{check}; }
+}  // namespace imp::config::detail
+
+// toml++ 3.3 checks the assumptions of its parser with TOML_ASSERT in debug builds only, and in
+// release builds turns many of them into optimiser assumptions (TOML_ASSERT_ASSUME): undefined
+// behaviour when malformed text breaks one, and task_config_fuzz keeps finding such text. Here
+// every check stays on in every build and a failed one throws, so malformed text is a ConfigError
+// in release and debug builds alike. Only this file includes toml++.
+#pragma push_macro("NDEBUG")
+#undef NDEBUG
+#define TOML_ASSERT(expr) \
+  ((expr) ? static_cast<void>(0) : ::imp::config::detail::toml_check_failed(#expr))
 #include <toml++/toml.h>
+#pragma pop_macro("NDEBUG")
 
 namespace imp::config {
 namespace {
@@ -108,21 +127,27 @@ bool header_keys_start_well(std::string_view text, std::size_t i) {
   }
 }
 
-// toml++ 3.3 reaches __builtin_unreachable (undefined behaviour) when its whitespace test meets
-// some non-ASCII characters (U+00A1…U+0499 among them) where it looks for whitespace — between
-// tokens, and in its error paths inside malformed strings — and fails an assertion on a NUL in a
-// table header (all found by task_config_fuzz). Non-ASCII text is therefore accepted in comments
-// only (where the parser skips to the line end; to_toml writes units and symbols there), and
-// control characters nowhere (as the TOML specification says). Either is an error naming the
-// place of the first such byte. The string/comment tracking below follows TOML's rules for
-// basic, literal and multi-line strings.
-std::optional<std::string> non_ascii_outside_comments(std::string_view text) {
+// The inputs on which toml++ 3.3 has undefined behaviour, rejected before it sees them (all found
+// by task_config_fuzz):
+// - it reaches __builtin_unreachable when its whitespace test meets some non-ASCII characters
+//   (U+00A1…U+0499 among them) where it looks for whitespace — between tokens, and in its error
+//   paths inside malformed strings. Non-ASCII text is therefore accepted in comments only (where
+//   the parser skips to the line end; to_toml writes units and symbols there);
+// - it fails an assertion on a NUL in a table header: control characters are accepted nowhere
+//   (as the TOML specification says);
+// - it assumes a table header's keys start well (header_keys_start_well);
+// - it assumes (TOML_ASSERT_ASSUME) that an array element does not start with '}', as in
+//   "k = [}".
+// Each is an error naming the place of the first such byte. The string/comment tracking below
+// follows TOML's rules for basic, literal and multi-line strings.
+std::optional<std::string> parser_hazard(std::string_view text) {
   enum class In { kCode, kComment, kBasic, kLiteral, kMultiBasic, kMultiLiteral };
   constexpr std::string_view kTripleQuote = "\"\"\"";
   constexpr std::string_view kTripleApostrophe = "'''";
   In in = In::kCode;
   std::size_t line = 1, column = 1;
   bool line_blank = true;  // only blanks so far on this line (a '[' here opens a table header)
+  std::string open;        // the arrays '[' and inline tables '{' open at this point, innermost last
   const auto at = [&](std::size_t i, std::string_view what) {
     return text.substr(i, what.size()) == what;
   };
@@ -149,9 +174,19 @@ std::optional<std::string> non_ascii_outside_comments(std::string_view text) {
     std::size_t skip = 0;  // further bytes consumed with this one
     switch (in) {
       case In::kCode:
-        if (c == '[' && line_blank && !header_keys_start_well(text, i)) {
-          return "table header at line " + std::to_string(line) + ", column " +
-                 std::to_string(column) + ": expected a key after '[' or '.'";
+        if (c == '[' && line_blank && open.empty()) {
+          if (!header_keys_start_well(text, i)) {
+            return "table header at line " + std::to_string(line) + ", column " +
+                   std::to_string(column) + ": expected a key after '[' or '.'";
+          }
+        } else if (c == '[' || c == '{') {
+          open.push_back(c);
+        } else if (c == ']' || c == '}') {
+          if (c == '}' && !open.empty() && open.back() == '[') {
+            return "'}' at line " + std::to_string(line) + ", column " + std::to_string(column) +
+                   ": an array is open here, not an inline table";
+          }
+          if (!open.empty()) open.pop_back();
         }
         if (c != ' ' && c != '\t') line_blank = false;
         if (c == '#') {
@@ -211,10 +246,14 @@ std::optional<std::string> non_ascii_outside_comments(std::string_view text) {
 }
 
 toml::table parse_text(std::string_view text, const std::string& name) {
-  if (auto problem = non_ascii_outside_comments(text))
+  if (auto problem = parser_hazard(text))
     throw ConfigError({{name, "", "", *problem}});
   try {
     return toml::parse(text, name);
+  } catch (const detail::TomlCheckFailed& e) {
+    throw ConfigError({{name, "", "",
+                        std::string("malformed TOML: the parser stopped on its internal check '") +
+                            e.check + "'"}});
   } catch (const toml::parse_error& e) {
     throw ConfigError(
         {{name, "", "",

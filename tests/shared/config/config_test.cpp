@@ -180,6 +180,33 @@ TEST(Config, TableHeadersWithoutAKeyAreRejectedBeforeTheParserSeesThem) {
   EXPECT_NE(error_of("[]\n").find("syntax error"), std::string::npos);
 }
 
+TEST(Config, ABraceWhereAnArrayElementIsExpectedIsRejectedBeforeTheParserSeesThem) {
+  // toml++ 3.3 assumes an array element never starts with '}' (found by task_config_fuzz).
+  EXPECT_NE(error_of("[camera]\nfx = [}\n").find(
+                "'}' at line 2, column 7: an array is open here, not an inline table"),
+            std::string::npos)
+      << error_of("[camera]\nfx = [}\n");
+  for (const char* text : {"k\t=[[[[[[[[\t}\n", "k = [1,\n  }\n", "k = {a = [1, }\n"}) {
+    EXPECT_NE(error_of(text).find("an array is open here"), std::string::npos) << text;
+  }
+  // Brackets and braces inside strings and comments, nested arrays over several lines and
+  // arrays of inline tables are untouched.
+  EXPECT_EQ(error_of("[camera]\nfx = 3 # [}\n"), "");
+  EXPECT_NE(error_of("[camera]\nfx = \"[}\"\n").find("expected a number"), std::string::npos);
+  EXPECT_NE(error_of("[camera]\nfx = [\n  [1, 2],\n  {a = [3]},\n]\n").find("expected a number"),
+            std::string::npos);
+}
+
+TEST(Config, ABrokenParserAssumptionIsAnErrorInEveryBuild) {
+  // toml++ 3.3 assumes that a number-like value does not run into a value terminator; this text
+  // breaks that (found by task_config_fuzz). Its checks are kept on in release builds too and a
+  // failed one is reported, not assumed.
+  const std::string e = error_of("k=66-------- 6,---------l-------0:::::::2");
+  EXPECT_NE(e.find("test.toml: : malformed TOML: the parser stopped on its internal check"),
+            std::string::npos)
+      << e;
+}
+
 TEST(Config, ValuesInMessagesAreWrittenWithoutTheTomlFormatter) {
   // toml++'s formatter has undefined behaviour for floats below 1; messages print values
   // themselves: small floats, nested arrays, booleans, tables.

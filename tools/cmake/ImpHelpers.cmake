@@ -7,6 +7,8 @@
 #            [TIMEOUT seconds] [ARGS ...])
 #            [RESOURCE_LOCK dds]  — never at the same time as another test holding the lock
 #            (tests that talk on the loopback DDS domain would hear each other's samples)
+#            [COST seconds]  — about how long it runs: ctest starts the longest first, so a
+#            long test does not begin last and run alone at the end
 #   imp_test(<name> EXECUTABLE <test> ARGS --gtest_filter=... [LABELS ...] [TIMEOUT ...])
 #            — a second ctest entry for some cases of an existing test executable
 #   imp_benchmark(<name> SOURCES ... [DEPS ...])
@@ -19,6 +21,10 @@
 #
 # With IMP_TEST_PCH (GCC) every test executable reuses one precompiled header of gtest, Eigen and
 # the common standard headers (imp_test_pch below), which saves 2–3 s of parsing per test TU.
+#
+# IMP_TEST_CXX_FLAGS are added to the test executables' own sources (and their PCH) only, after
+# the build type's flags: tools/test builds the test harness at -O0, which compiles about 25 %
+# faster, while the libraries under test keep the build type's optimisation.
 
 set(IMP_WARNING_FLAGS
     -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wnon-virtual-dtor -Woverloaded-virtual
@@ -26,18 +32,25 @@ set(IMP_WARNING_FLAGS
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # GCC 12 reports false "may be used uninitialized" inside Eigen's SSE loads of fixed-size
   # vectors (a known GCC 12 issue with Eigen); the warning stays on under clang.
-  # GCC 12's -Wrestrict, -Warray-bounds and -Wstringop-overflow also fire inside libstdc++'s
-  # std::string at -O2 (GCC PRs 105329, 105651); they are kept off for GCC 12 only.
+  # GCC 12's -Wrestrict, -Warray-bounds, -Wstringop-overflow and -Wstringop-overread also fire
+  # inside libstdc++'s std::string at -O2 (GCC PRs 105329, 105651; the last in a std::string
+  # concatenation of shared/dds/entity.cpp, cross-built for aarch64 with the precompiled
+  # header); they are kept off for GCC 12 only.
   # -Wdangling-pointer stays on: it caught Eigen expressions returned through `auto` lambdas
   # that referred to temporaries.
   list(APPEND IMP_WARNING_FLAGS -Wno-maybe-uninitialized)
   if(CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-    list(APPEND IMP_WARNING_FLAGS -Wno-restrict -Wno-array-bounds -Wno-stringop-overflow)
+    list(APPEND IMP_WARNING_FLAGS -Wno-restrict -Wno-array-bounds -Wno-stringop-overflow
+                                  -Wno-stringop-overread)
   endif()
 endif()
 if(IMP_WERROR)
   list(APPEND IMP_WARNING_FLAGS -Werror)
 endif()
+
+set(IMP_TEST_CXX_FLAGS "" CACHE STRING
+    "Extra compile flags for the test executables' own sources, e.g. -O0 (the libraries keep the build type's)")
+separate_arguments(_imp_test_cxx_flags UNIX_COMMAND "${IMP_TEST_CXX_FLAGS}")
 
 function(imp_warnings target)
   target_compile_options(${target} PRIVATE ${IMP_WARNING_FLAGS})
@@ -106,6 +119,7 @@ function(_imp_test_pch_carrier)
   target_link_libraries(imp_test_pch PRIVATE GTest::gtest GTest::gmock Eigen3::Eigen)
   target_include_directories(imp_test_pch PRIVATE ${PROJECT_SOURCE_DIR})
   imp_warnings(imp_test_pch)
+  target_compile_options(imp_test_pch PRIVATE ${_imp_test_cxx_flags})
   target_precompile_headers(imp_test_pch PRIVATE
     <gtest/gtest.h> <Eigen/Dense>
     <algorithm> <array> <atomic> <chrono> <cmath> <cstdint> <cstdio> <cstdlib> <cstring>
@@ -114,8 +128,8 @@ function(_imp_test_pch_carrier)
 endfunction()
 
 function(imp_test name)
-  cmake_parse_arguments(A "NO_MAIN" "TIMEOUT;EXECUTABLE;RESOURCE_LOCK" "SOURCES;DEPS;LABELS;ARGS"
-                        ${ARGN})
+  cmake_parse_arguments(A "NO_MAIN" "TIMEOUT;EXECUTABLE;RESOURCE_LOCK;COST"
+                        "SOURCES;DEPS;LABELS;ARGS" ${ARGN})
   if(A_EXECUTABLE)
     # Another selection of an existing test executable's cases: nothing more to compile.
     add_test(NAME ${name} COMMAND ${A_EXECUTABLE} ${A_ARGS})
@@ -128,6 +142,7 @@ function(imp_test name)
     endif()
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
     imp_warnings(${name})
+    target_compile_options(${name} PRIVATE ${_imp_test_cxx_flags})
     if(IMP_TEST_PCH AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
       _imp_test_pch_carrier()
       target_precompile_headers(${name} REUSE_FROM imp_test_pch)
@@ -146,6 +161,9 @@ function(imp_test name)
                        ENVIRONMENT "${env}")
   if(A_RESOURCE_LOCK)
     set_tests_properties(${name} PROPERTIES RESOURCE_LOCK ${A_RESOURCE_LOCK})
+  endif()
+  if(A_COST)
+    set_tests_properties(${name} PROPERTIES COST ${A_COST})
   endif()
 endfunction()
 

@@ -41,15 +41,6 @@ std::string default_build_dir() {
   return "build";
 }
 
-double parse_positive(const std::string& option, const char* text) {
-  char* end = nullptr;
-  const double v = std::strtod(text, &end);
-  if (end == text || *end != '\0' || !(v > 0.0) || v > 1e6) {
-    throw std::invalid_argument(option + ": '" + text + "' is not a positive number");
-  }
-  return v;
-}
-
 void print_progress(const std::string& line) { std::fprintf(stderr, "imp bench: %s\n", line.c_str()); }
 
 int run_bench(int argc, char** argv) {
@@ -57,35 +48,28 @@ int run_bench(int argc, char** argv) {
   options.build_dir = default_build_dir();
   bool json = false;
   bool list = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> const char* {
-      if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "-h" || a == "--help") {
+  ArgReader args(argc, argv, "imp bench");
+  while (args.next()) {
+    if (args.help()) {
       std::fputs(kHelp, stdout);
       return 0;
-    } else if (a == "--json") {
+    }
+    if (args.flag("--json")) {
       json = true;
-    } else if (a == "--list") {
+    } else if (args.flag("--list")) {
       list = true;
-    } else if (a == "--filter") {
-      options.filter = value();
-    } else if (a == "--repetitions") {
-      const double r = parse_positive(a, value());
-      if (r != static_cast<int>(r) || r > 1000) {
-        throw std::invalid_argument("--repetitions: give a whole number from 1 to 1000");
-      }
-      options.repetitions = static_cast<int>(r);
-    } else if (a == "--min-time") {
-      options.min_time_s = parse_positive(a, value());
-    } else if (a == "--timeout") {
-      options.timeout_s = parse_positive(a, value());
-    } else if (a == "--build-dir") {
-      options.build_dir = value();
+    } else if (args.is("--filter")) {
+      options.filter = args.value();
+    } else if (args.is("--repetitions")) {
+      options.repetitions = static_cast<int>(args.integer(1, 1000));
+    } else if (args.is("--min-time")) {
+      options.min_time_s = args.number(0.001, 1e6);
+    } else if (args.is("--timeout")) {
+      options.timeout_s = args.number(0.001, 1e6);
+    } else if (args.is("--build-dir")) {
+      options.build_dir = args.value();
     } else {
-      throw std::invalid_argument("unknown option '" + a + "' (imp bench --help)");
+      args.unknown();
     }
   }
   if (list) {

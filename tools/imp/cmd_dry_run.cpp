@@ -62,45 +62,42 @@ int run_dry_run(int argc, char** argv) {
   dryrun::ExperimentOptions options;
   bool json = false, quiet = false, plots = true, log = false, processes = false;
   std::string imp_target;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> const char* {
-      if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value (see --help)");
-      return argv[++i];
-    };
-    if (a == "-h" || a == "--help") {
+  ArgReader args(argc, argv, "imp dry-run");
+  while (args.next()) {
+    if (args.help()) {
       std::fputs(kHelp, stdout);
       return 0;
-    } else if (a == "--scenario") {
-      scenario_file = value();
-    } else if (a == "--task") {
-      task_file = value();
-    } else if (a == "--pipeline") {
-      pipeline_file = value();
-    } else if (a == "--controller") {
-      controller_file = value();
-    } else if (a == "--out") {
-      out_dir = value();
-    } else if (a == "--seconds") {
-      options.duration_s = parse_number(a, value(), 0.0, 3600.0);
-    } else if (a == "--latency") {
-      options.host_latency_s = parse_number(a, value(), 0.0, 1.0);
-    } else if (a == "--log") {
+    }
+    if (args.is("--scenario")) {
+      scenario_file = args.value();
+    } else if (args.is("--task")) {
+      task_file = args.value();
+    } else if (args.is("--pipeline")) {
+      pipeline_file = args.value();
+    } else if (args.is("--controller")) {
+      controller_file = args.value();
+    } else if (args.is("--out")) {
+      out_dir = args.value();
+    } else if (args.is("--seconds")) {
+      options.duration_s = args.number(0.0, 3600.0);
+    } else if (args.is("--latency")) {
+      options.host_latency_s = args.number(0.0, 1.0);
+    } else if (args.flag("--log")) {
       log = true;
-    } else if (a == "--no-baselines") {
+    } else if (args.flag("--no-baselines")) {
       options.baselines = false;
-    } else if (a == "--no-plots") {
+    } else if (args.flag("--no-plots")) {
       plots = false;
-    } else if (a == "--json") {
+    } else if (args.flag("--json")) {
       json = true;
-    } else if (a == "--processes") {
+    } else if (args.flag("--processes")) {
       processes = true;
-    } else if (a == "--imp-target") {
-      imp_target = value();
-    } else if (a == "--quiet") {
+    } else if (args.is("--imp-target")) {
+      imp_target = args.value();
+    } else if (args.flag("--quiet")) {
       quiet = true;
     } else {
-      throw std::invalid_argument("unknown option '" + a + "' (see imp dry-run --help)");
+      args.unknown();
     }
   }
   if (processes) {

@@ -343,51 +343,47 @@ int run_eval(int argc, char** argv) {
   std::vector<std::string> parts;
   bool paper = false, json = false, plots = true;
   Runner runner;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> const char* {
-      if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value (see --help)");
-      return argv[++i];
-    };
-    if (a == "-h" || a == "--help") {
+  ArgReader args(argc, argv, "imp eval");
+  while (args.next()) {
+    if (args.help()) {
       std::fputs(kHelp, stdout);
       return 0;
-    } else if (a == "paper" && i == 1) {
+    }
+    if (args.first() && args.is("paper")) {
       paper = true;
-    } else if (a == "--scenario") {
-      scenario_file = value();
-    } else if (a == "--task") {
-      task_file = value();
-    } else if (a == "--pipeline") {
-      pipeline_file = value();
-    } else if (a == "--out") {
-      out_dir = value();
-    } else if (a == "--seconds") {
-      runner.seconds = parse_number(a, value(), 0.001, 3600.0);
-    } else if (a == "--only") {
-      std::string list = value();
+    } else if (args.is("--scenario")) {
+      scenario_file = args.value();
+    } else if (args.is("--task")) {
+      task_file = args.value();
+    } else if (args.is("--pipeline")) {
+      pipeline_file = args.value();
+    } else if (args.is("--out")) {
+      out_dir = args.value();
+    } else if (args.is("--seconds")) {
+      runner.seconds = args.number(0.001, 3600.0);
+    } else if (args.is("--only")) {
+      const std::string list = args.value();
       std::size_t start = 0;
       while (start <= list.size()) {
         const std::size_t comma = list.find(',', start);
         const std::string item = list.substr(start, comma - start);
         if (item != "table1" && item != "table2" && item != "table3" && item != "fig12") {
-          throw std::invalid_argument("--only: unknown part '" + item +
-                                      "' (table1, table2, table3, fig12)");
+          args.fail("--only: unknown part '" + item + "' (table1, table2, table3, fig12)");
         }
         parts.push_back(item);
         if (comma == std::string::npos) break;
         start = comma + 1;
       }
-    } else if (a == "--json") {
+    } else if (args.flag("--json")) {
       json = true;
-    } else if (a == "--no-plots") {
+    } else if (args.flag("--no-plots")) {
       plots = false;
-    } else if (a == "--jobs") {
-      runner.workers = static_cast<int>(parse_number(a, value(), 1, 64));
-    } else if (a == "--quiet") {
+    } else if (args.is("--jobs")) {
+      runner.workers = static_cast<int>(args.integer(1, 64));
+    } else if (args.flag("--quiet")) {
       runner.quiet = true;
     } else {
-      throw std::invalid_argument("unknown option '" + a + "' (see imp eval --help)");
+      args.unknown();
     }
   }
   runner.pipeline = host::load_pipeline_config(pipeline_file);

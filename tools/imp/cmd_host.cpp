@@ -90,83 +90,56 @@ struct Options {
   bool quiet = false;
 };
 
-[[noreturn]] void usage_error(const std::string& what) {
-  throw std::invalid_argument(what + " (imp host --help lists the options)");
-}
-
 Options parse(int argc, char** argv, bool& help) {
   Options o;
   help = false;
-  for (int i = 1; i < argc; ++i) {
-    std::string arg = argv[i];
-    if (arg == "-h" || arg == "--help") {
+  ArgReader args(argc, argv, "imp host");
+  while (args.next()) {
+    if (args.help()) {
       help = true;
       return o;
     }
-    std::string value;
-    bool inline_value = false;
-    if (const auto eq = arg.find('='); arg.rfind("--", 0) == 0 && eq != std::string::npos) {
-      value = arg.substr(eq + 1);
-      arg = arg.substr(0, eq);
-      inline_value = true;
-    }
-    auto take = [&]() -> std::string {
-      if (inline_value) return value;
-      if (i + 1 >= argc) usage_error(arg + " needs a value");
-      return argv[++i];
-    };
-    if (arg == "--source") {
-      const std::string s = take();
+    if (args.is("--source")) {
+      const std::string s = args.value();
       const auto colon = s.find(':');
       if (s == "dds") {
         o.source_kind = "dds";
       } else if (colon == std::string::npos || colon + 1 == s.size()) {
-        usage_error("--source: '" + s + "' is not recording:DIR, sim:SCENARIO or dds");
+        args.fail("--source: '" + s + "' is not recording:DIR, sim:SCENARIO or dds");
       } else {
         o.source_kind = s.substr(0, colon);
         o.source_path = s.substr(colon + 1);
         if (o.source_kind != "recording" && o.source_kind != "sim") {
-          usage_error("--source: unknown kind '" + o.source_kind + "' (recording, sim or dds)");
+          args.fail("--source: unknown kind '" + o.source_kind + "' (recording, sim or dds)");
         }
       }
-    } else if (arg == "--config") {
-      o.config = take();
-    } else if (arg == "--out") {
-      o.out = take();
+    } else if (args.is("--config")) {
+      o.config = args.value();
+    } else if (args.is("--out")) {
+      o.out = args.value();
       o.out_given = true;
-    } else if (arg == "--publish") {
-      if (inline_value) usage_error("--publish takes no value");
+    } else if (args.flag("--publish")) {
       o.publish = true;
-    } else if (arg == "--key") {
-      o.key_file = take();
-    } else if (arg == "--seconds") {
-      const std::string s = take();
-      std::size_t used = 0;
-      try {
-        o.seconds = std::stod(s, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used == 0 || used != s.size() || !std::isfinite(o.seconds) || !(o.seconds > 0.0)) {
-        usage_error("--seconds: '" + s + "' is not a positive number");
-      }
-    } else if (arg == "--overlapped") {
-      if (inline_value) usage_error("--overlapped takes no value");
+    } else if (args.is("--key")) {
+      o.key_file = args.value();
+    } else if (args.is("--seconds")) {
+      o.seconds = args.number(1e-3, 1e9);
+    } else if (args.flag("--overlapped")) {
       o.overlapped = true;
-    } else if (arg == "--timing") {
-      o.timing = take();
-    } else if (arg == "--quiet") {
+    } else if (args.is("--timing")) {
+      o.timing = args.value();
+    } else if (args.flag("--quiet")) {
       o.quiet = true;
     } else {
-      usage_error("unknown option '" + arg + "'");
+      args.unknown();
     }
   }
-  if (o.source_kind.empty()) usage_error("--source is required");
-  if (o.out.empty()) usage_error("--out: empty file name");
-  if (!o.key_file.empty() && !o.publish) usage_error("--key needs --publish");
+  if (o.source_kind.empty()) args.fail("--source is required");
+  if (o.out.empty()) args.fail("--out: empty file name");
+  if (!o.key_file.empty() && !o.publish) args.fail("--key needs --publish");
 #if !IMP_HAVE_DDS
-  if (o.publish) usage_error("--publish: this imp was built without DDS (IMP_WITH_DDS=OFF)");
-  if (o.source_kind == "dds") usage_error("--source dds: this imp was built without DDS");
+  if (o.publish) args.fail("--publish: this imp was built without DDS (IMP_WITH_DDS=OFF)");
+  if (o.source_kind == "dds") args.fail("--source dds: this imp was built without DDS");
 #endif
   if (o.publish && !o.out_given) o.out.clear();
   return o;

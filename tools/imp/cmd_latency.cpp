@@ -46,46 +46,26 @@ constexpr const char* kHelp =
     "  --json             print results.json instead of the table\n"
     "  -h, --help         this text\n";
 
-double parse_number(const std::string& option, const char* text) {
-  char* end = nullptr;
-  const double v = std::strtod(text, &end);
-  if (end == text || *end != '\0' || !std::isfinite(v)) {
-    throw std::invalid_argument(option + ": '" + text + "' is not a number");
-  }
-  return v;
-}
-
-std::int64_t parse_integer(const std::string& option, const char* text) {
-  const double v = parse_number(option, text);
-  if (v != static_cast<double>(static_cast<std::int64_t>(v))) {
-    throw std::invalid_argument(option + ": '" + text + "' is not a whole number");
-  }
-  return static_cast<std::int64_t>(v);
-}
-
 int run_latency(int argc, char** argv) {
   eval::LatencyOptions o;
   ProcessLoopFiles files;
   bool json = false;
   bool have_seconds = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> const char* {
-      if (i + 1 >= argc) throw std::invalid_argument(a + " needs a value");
-      return argv[++i];
-    };
-    if (a == "-h" || a == "--help") {
+  ArgReader args(argc, argv, "imp latency");
+  while (args.next()) {
+    if (args.help()) {
       std::fputs(kHelp, stdout);
       return 0;
-    } else if (a == "--seconds") {
-      o.seconds = parse_number(a, value());
+    }
+    if (args.is("--seconds")) {
+      o.seconds = args.number(0.0, 1e9);
       have_seconds = true;
-    } else if (a == "--priority") {
-      o.priority = static_cast<int>(parse_integer(a, value()));
-    } else if (a == "--period-us") {
-      o.period_us = parse_integer(a, value());
-    } else if (a == "--loop") {
-      const std::string kind = value();
+    } else if (args.is("--priority")) {
+      o.priority = static_cast<int>(args.integer(0, 1000000000));
+    } else if (args.is("--period-us")) {
+      o.period_us = args.integer(0, 1000000000);
+    } else if (args.is("--loop")) {
+      const std::string kind = args.value();
       if (kind == "target") {
         o.loop = eval::LoopKind::kTarget;
       } else if (kind == "reference") {
@@ -93,28 +73,28 @@ int run_latency(int argc, char** argv) {
       } else if (kind == "processes") {
         o.loop = eval::LoopKind::kProcesses;
       } else {
-        throw std::invalid_argument("--loop: '" + kind + "' is not target, reference or processes");
+        args.fail("--loop: '" + kind + "' is not target, reference or processes");
       }
-    } else if (a == "--scenario") {
-      files.scenario_file = value();
-    } else if (a == "--pipeline") {
-      files.pipeline_file = value();
-    } else if (a == "--imp-target") {
-      files.imp_target = value();
-    } else if (a == "--urdf") {
-      o.urdf = value();
-    } else if (a == "--work-us") {
-      o.work_us = parse_integer(a, value());
-    } else if (a == "--cpu") {
-      o.cpu = static_cast<int>(parse_integer(a, value()));
-    } else if (a == "--cyclictest") {
-      o.cyclictest = value();
-    } else if (a == "--out") {
-      o.out_dir = value();
-    } else if (a == "--json") {
+    } else if (args.is("--scenario")) {
+      files.scenario_file = args.value();
+    } else if (args.is("--pipeline")) {
+      files.pipeline_file = args.value();
+    } else if (args.is("--imp-target")) {
+      files.imp_target = args.value();
+    } else if (args.is("--urdf")) {
+      o.urdf = args.value();
+    } else if (args.is("--work-us")) {
+      o.work_us = args.integer(0, 1000000000);
+    } else if (args.is("--cpu")) {
+      o.cpu = static_cast<int>(args.integer(0, 1000000000));
+    } else if (args.is("--cyclictest")) {
+      o.cyclictest = args.value();
+    } else if (args.is("--out")) {
+      o.out_dir = args.value();
+    } else if (args.flag("--json")) {
       json = true;
     } else {
-      throw std::invalid_argument("unknown option '" + a + "' (imp latency --help)");
+      args.unknown();
     }
   }
   if (!have_seconds) throw std::invalid_argument("--seconds N is required (imp latency --help)");

@@ -118,38 +118,26 @@ Options parse(int argc, char** argv, bool& help) {
   Options o;
   help = false;
   bool have_radius = false;
-  for (int i = 1; i < argc; ++i) {
-    std::string arg = argv[i];
-    if (arg == "-h" || arg == "--help") {
+  ArgReader args(argc, argv, "imp param");
+  while (args.next()) {
+    if (args.help()) {
       help = true;
       return o;
     }
-    std::string value;
-    bool inline_value = false;
-    if (const auto eq = arg.find('='); arg.rfind("--", 0) == 0 && eq != std::string::npos) {
-      value = arg.substr(eq + 1);
-      arg = arg.substr(0, eq);
-      inline_value = true;
-    }
-    auto take = [&]() -> std::string {
-      if (inline_value) return value;
-      if (i + 1 >= argc) usage_error(arg + " needs a value");
-      return argv[++i];
-    };
-    if (arg == "--mesh") {
-      o.mesh = take();
-    } else if (arg == "--seed") {
-      o.seed = parse_index("--seed", take());
-    } else if (arg == "--radius") {
-      o.radius = parse_number("--radius", take());
+    if (args.is("--mesh")) {
+      o.mesh = args.value();
+    } else if (args.is("--seed")) {
+      o.seed = parse_index("--seed", args.value());
+    } else if (args.is("--radius")) {
+      o.radius = parse_number("--radius", args.value());
       have_radius = true;
-    } else if (arg == "--out") {
-      o.out = take();
-    } else if (arg == "--axis") {
-      o.axis = parse_axis(take());
+    } else if (args.is("--out")) {
+      o.out = args.value();
+    } else if (args.is("--axis")) {
+      o.axis = parse_axis(args.value());
       o.axis_given = true;
     } else {
-      usage_error("unknown option '" + arg + "'");
+      args.unknown();
     }
   }
   if (o.mesh.empty()) usage_error("--mesh FILE is required");

@@ -62,16 +62,6 @@ constexpr const char* kHelp =
     "                       docs/scenarios.md) and exit; needs no --scenario\n"
     "  -h, --help           this text\n";
 
-double parse_number(const char* option, const char* text) {
-  char* end = nullptr;
-  const double v = std::strtod(text, &end);
-  if (end == text || *end != '\0' || !(v >= 0.0) || v > 1e9) {
-    throw std::invalid_argument(std::string(option) + ": '" + text +
-                                "' is not a non-negative number");
-  }
-  return v;
-}
-
 int run_sim(int argc, char** argv) {
   std::string scenario_file;
   sim::RealtimeOptions rt;
@@ -79,48 +69,41 @@ int run_sim(int argc, char** argv) {
   bool quiet = false;
   bool print_scenario = false;
   bool publish_frames = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](const char* name) -> const char* {
-      if (i + 1 >= argc) throw std::invalid_argument(std::string(name) + " needs a value");
-      return argv[++i];
-    };
-    if (a == "-h" || a == "--help") {
+  ArgReader args(argc, argv, "imp sim");
+  while (args.next()) {
+    if (args.help()) {
       std::fputs(kHelp, stdout);
       return 0;
-    } else if (a == "--scenario") {
-      scenario_file = value("--scenario");
-    } else if (a == "--can-socket") {
-      rt.can_socket = value("--can-socket");
-    } else if (a == "--connect-timeout") {
-      rt.connect_timeout_s = parse_number("--connect-timeout", value("--connect-timeout"));
-    } else if (a == "--seconds") {
-      rt.seconds = parse_number("--seconds", value("--seconds"));
-    } else if (a == "--log") {
-      rt.log_dir = value("--log");
-    } else if (a == "--frame-images") {
-      const double n = parse_number("--frame-images", value("--frame-images"));
-      if (n != static_cast<double>(static_cast<std::int64_t>(n))) {
-        throw std::invalid_argument("--frame-images: expected a whole number");
-      }
-      rt.frame_images_every = static_cast<std::int64_t>(n);
-    } else if (a == "--hold") {
+    }
+    if (args.is("--scenario")) {
+      scenario_file = args.value();
+    } else if (args.is("--can-socket")) {
+      rt.can_socket = args.value();
+    } else if (args.is("--connect-timeout")) {
+      rt.connect_timeout_s = args.number(0.0, 3600.0);
+    } else if (args.is("--seconds")) {
+      rt.seconds = args.number(0.0, 1e9);
+    } else if (args.is("--log")) {
+      rt.log_dir = args.value();
+    } else if (args.is("--frame-images")) {
+      rt.frame_images_every = args.integer(0, 1000000);
+    } else if (args.flag("--hold")) {
       rt.hold = true;
-    } else if (a == "--no-render") {
+    } else if (args.flag("--no-render")) {
       rt.render = false;
-    } else if (a == "--publish-frames") {
+    } else if (args.flag("--publish-frames")) {
       publish_frames = true;
-    } else if (a == "--stepped") {
+    } else if (args.flag("--stepped")) {
       stepped = true;
-    } else if (a == "--quiet") {
+    } else if (args.flag("--quiet")) {
       quiet = true;
-    } else if (a == "--print-scenario") {
+    } else if (args.flag("--print-scenario")) {
       print_scenario = true;
-    } else if (a == "--print-reference") {
+    } else if (args.flag("--print-reference")) {
       std::fputs(sim::scenario_reference_markdown().c_str(), stdout);
       return 0;
     } else {
-      throw std::invalid_argument("unknown option '" + a + "' (imp sim --help lists them)");
+      args.unknown();
     }
   }
   if (scenario_file.empty()) throw std::invalid_argument("--scenario FILE is required");

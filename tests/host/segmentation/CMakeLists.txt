@@ -5,10 +5,10 @@ target_link_libraries(imp_test_synthetic_scene PUBLIC imp_host_camera Eigen3::Ei
 imp_warnings(imp_test_synthetic_scene)
 
 imp_test(segmenter_test SOURCES segmenter_test.cpp
-         DEPS imp_segmentation imp_test_synthetic_scene)
+         DEPS imp_segmentation imp_test_synthetic_scene COST 30)
 imp_benchmark(segmenter_bench SOURCES segmenter_bench.cpp
               DEPS imp_segmentation imp_test_synthetic_scene opencv_core opencv_imgproc)
 # Frames from the simulator (MuJoCo world + CPU renderer); the arm sweeps over the balloon.
 # Labelled integration: it steps MuJoCo and renders ~200 frames (about 25 s on a loaded machine).
 imp_test(segmenter_sim_test SOURCES segmenter_sim_test.cpp
-         DEPS imp_segmentation imp_sim LABELS integration TIMEOUT 300)
+         DEPS imp_segmentation imp_sim LABELS integration TIMEOUT 300 COST 25)

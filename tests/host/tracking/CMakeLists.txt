@@ -1,5 +1,5 @@
 imp_test(fem_tracker_test SOURCES fem_tracker_test.cpp synthetic_balloon.cpp
-  DEPS imp_fem_tracker LABELS unit TIMEOUT 120)
+  DEPS imp_fem_tracker LABELS unit TIMEOUT 120 COST 60)
 imp_benchmark(fem_tracker_bench SOURCES fem_tracker_bench.cpp synthetic_balloon.cpp
   DEPS imp_fem_tracker)
 imp_test(depth_render_test SOURCES depth_render_test.cpp DEPS imp_fem_tracker LABELS unit)

@@ -9,6 +9,9 @@
 #            (tests that talk on the loopback DDS domain would hear each other's samples)
 #            [COST seconds]  — about how long it runs: ctest starts the longest first, so a
 #            long test does not begin last and run alone at the end
+#            [OPTIMIZED]  — the test computes much in its own code: it keeps the build type's
+#            flags when IMP_TEST_CXX_FLAGS lowers the others' optimisation (and so does not
+#            share their precompiled header)
 #   imp_test(<name> EXECUTABLE <test> ARGS --gtest_filter=... [LABELS ...] [TIMEOUT ...])
 #            — a second ctest entry for some cases of an existing test executable
 #   imp_benchmark(<name> SOURCES ... [DEPS ...])
@@ -22,9 +25,11 @@
 # With IMP_TEST_PCH (GCC) every test executable reuses one precompiled header of gtest, Eigen and
 # the common standard headers (imp_test_pch below), which saves 2–3 s of parsing per test TU.
 #
-# IMP_TEST_CXX_FLAGS are added to the test executables' own sources (and their PCH) only, after
-# the build type's flags: tools/test builds the test harness at -O0, which compiles about 25 %
-# faster, while the libraries under test keep the build type's optimisation.
+# IMP_TEST_CXX_FLAGS are added, after the build type's flags, to the test executables' own
+# sources and their precompiled header only: tools/test builds the test harness at -O0 in the
+# release and ASan phases, which compiles about a quarter faster, while the libraries under test
+# keep the build type's optimisation. Tests marked OPTIMIZED are left alone.
+
 
 set(IMP_WARNING_FLAGS
     -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wnon-virtual-dtor -Woverloaded-virtual
@@ -49,7 +54,7 @@ if(IMP_WERROR)
 endif()
 
 set(IMP_TEST_CXX_FLAGS "" CACHE STRING
-    "Extra compile flags for the test executables' own sources, e.g. -O0 (the libraries keep the build type's)")
+    "Extra flags for the test executables' own sources, e.g. -O0 (libraries keep the build type's)")
 separate_arguments(_imp_test_cxx_flags UNIX_COMMAND "${IMP_TEST_CXX_FLAGS}")
 
 function(imp_warnings target)
@@ -128,7 +133,7 @@ function(_imp_test_pch_carrier)
 endfunction()
 
 function(imp_test name)
-  cmake_parse_arguments(A "NO_MAIN" "TIMEOUT;EXECUTABLE;RESOURCE_LOCK;COST"
+  cmake_parse_arguments(A "NO_MAIN;OPTIMIZED" "TIMEOUT;EXECUTABLE;RESOURCE_LOCK;COST"
                         "SOURCES;DEPS;LABELS;ARGS" ${ARGN})
   if(A_EXECUTABLE)
     # Another selection of an existing test executable's cases: nothing more to compile.
@@ -142,8 +147,13 @@ function(imp_test name)
     endif()
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
     imp_warnings(${name})
-    target_compile_options(${name} PRIVATE ${_imp_test_cxx_flags})
-    if(IMP_TEST_PCH AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    set(shares_pch ON)
+    if(NOT A_OPTIMIZED)
+      target_compile_options(${name} PRIVATE ${_imp_test_cxx_flags})
+    elseif(_imp_test_cxx_flags)
+      set(shares_pch OFF)  # its flags differ from the precompiled header's
+    endif()
+    if(IMP_TEST_PCH AND shares_pch AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
       _imp_test_pch_carrier()
       target_precompile_headers(${name} REUSE_FROM imp_test_pch)
     endif()

@@ -5,7 +5,7 @@ target_link_libraries(imp_test_synthetic_scene PUBLIC imp_host_camera Eigen3::Ei
 imp_warnings(imp_test_synthetic_scene)
 
 imp_test(segmenter_test SOURCES segmenter_test.cpp
-         DEPS imp_segmentation imp_test_synthetic_scene COST 30)
+         DEPS imp_segmentation imp_test_synthetic_scene COST 30 OPTIMIZED)
 imp_benchmark(segmenter_bench SOURCES segmenter_bench.cpp
               DEPS imp_segmentation imp_test_synthetic_scene opencv_core opencv_imgproc)
 # Frames from the simulator (MuJoCo world + CPU renderer); the arm sweeps over the balloon.

@@ -1,10 +1,16 @@
-imp_test(fem_tracker_test SOURCES fem_tracker_test.cpp synthetic_balloon.cpp
-  DEPS imp_fem_tracker LABELS unit TIMEOUT 120 COST 60)
-imp_benchmark(fem_tracker_bench SOURCES fem_tracker_bench.cpp synthetic_balloon.cpp
-  DEPS imp_fem_tracker)
+# The synthetic inflating balloon of the tracker's tests and benchmark, compiled once as a library
+# (so with the build type's optimisation: it ray-casts every frame).
+add_library(imp_test_synthetic_balloon STATIC synthetic_balloon.cpp)
+target_include_directories(imp_test_synthetic_balloon PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(imp_test_synthetic_balloon PUBLIC imp_fem_tracker Eigen3::Eigen)
+imp_warnings(imp_test_synthetic_balloon)
+
+imp_test(fem_tracker_test SOURCES fem_tracker_test.cpp
+  DEPS imp_fem_tracker imp_test_synthetic_balloon LABELS unit TIMEOUT 120 COST 60 OPTIMIZED)
+imp_benchmark(fem_tracker_bench SOURCES fem_tracker_bench.cpp
+  DEPS imp_fem_tracker imp_test_synthetic_balloon)
 imp_test(depth_render_test SOURCES depth_render_test.cpp DEPS imp_fem_tracker LABELS unit)
 if(NOT IMP_SANITIZE AND NOT IMP_TSAN)
-  imp_test(fem_tracker_fixed_memory_test
-    SOURCES fem_tracker_fixed_memory_test.cpp synthetic_balloon.cpp
-    DEPS imp_fem_tracker imp_test_alloc_guard LABELS fixed_memory)
+  imp_test(fem_tracker_fixed_memory_test SOURCES fem_tracker_fixed_memory_test.cpp
+    DEPS imp_fem_tracker imp_test_synthetic_balloon imp_test_alloc_guard LABELS fixed_memory)
 endif()

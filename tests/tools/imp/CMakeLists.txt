@@ -16,3 +16,8 @@ if(IMP_WITH_DDS AND TARGET imp AND TARGET imp-target)
   set_tests_properties(dry_run_processes_test PROPERTIES LABELS "integration;native_only"
                        TIMEOUT 180 RUN_SERIAL TRUE)
 endif()
+
+# The option reader of every imp subcommand (tools/imp/cli_support.cpp), in process.
+imp_test(arg_reader_test SOURCES arg_reader_test.cpp ${PROJECT_SOURCE_DIR}/tools/imp/cli_support.cpp
+         TIMEOUT 30)
+target_compile_definitions(arg_reader_test PRIVATE IMP_CLI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

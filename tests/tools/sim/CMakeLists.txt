@@ -4,7 +4,7 @@
 imp_test(sim_scenario_test SOURCES scenario_test.cpp DEPS imp_sim TIMEOUT 60)
 target_compile_definitions(sim_scenario_test PRIVATE IMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 imp_test(sim_balloon_test SOURCES balloon_test.cpp DEPS imp_sim TIMEOUT 60)
-imp_test(sim_renderer_test SOURCES renderer_test.cpp DEPS imp_sim TIMEOUT 120)
+imp_test(sim_renderer_test SOURCES renderer_test.cpp DEPS imp_sim TIMEOUT 120 OPTIMIZED)
 # MuJoCo in the loop: native only, as the robot model's MuJoCo cross-check.
 imp_test(sim_world_test SOURCES world_test.cpp DEPS imp_sim imp_robot LABELS unit native_only
          TIMEOUT 120)

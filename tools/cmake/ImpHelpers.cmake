@@ -37,16 +37,13 @@ set(IMP_WARNING_FLAGS
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # GCC 12 reports false "may be used uninitialized" inside Eigen's SSE loads of fixed-size
   # vectors (a known GCC 12 issue with Eigen); the warning stays on under clang.
-  # GCC 12's -Wrestrict, -Warray-bounds, -Wstringop-overflow and -Wstringop-overread also fire
-  # inside libstdc++'s std::string at -O2 (GCC PRs 105329, 105651; the last in a std::string
-  # concatenation of shared/dds/entity.cpp, cross-built for aarch64 with the precompiled
-  # header); they are kept off for GCC 12 only.
+  # GCC 12's -Wrestrict, -Warray-bounds and -Wstringop-overflow also fire inside libstdc++'s
+  # std::string at -O2 (GCC PRs 105329, 105651); they are kept off for GCC 12 only.
   # -Wdangling-pointer stays on: it caught Eigen expressions returned through `auto` lambdas
   # that referred to temporaries.
   list(APPEND IMP_WARNING_FLAGS -Wno-maybe-uninitialized)
   if(CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-    list(APPEND IMP_WARNING_FLAGS -Wno-restrict -Wno-array-bounds -Wno-stringop-overflow
-                                  -Wno-stringop-overread)
+    list(APPEND IMP_WARNING_FLAGS -Wno-restrict -Wno-array-bounds -Wno-stringop-overflow)
   endif()
 endif()
 if(IMP_WERROR)

@@ -199,6 +199,7 @@ std::vector<BenchResult> parse_benchmark_json(const std::string& executable,
 
 BenchRun run_benchmarks(const BenchOptions& options, void (*progress)(const std::string&)) {
   BenchRun run;
+  run.realtime_priority = options.realtime_priority;
   run.executables_found = find_bench_executables(options.build_dir);
   std::optional<std::regex> re;
   if (!options.filter.empty()) {
@@ -239,7 +240,14 @@ BenchRun run_benchmarks(const BenchOptions& options, void (*progress)(const std:
         chosen.push_back(b);
       }
     }
-    std::vector<std::string> argv = {exe, "--benchmark_format=json"};
+    std::vector<std::string> argv;
+    if (options.realtime_priority > 0) {
+      const long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+      argv = {"chrt", "-f", std::to_string(options.realtime_priority), "taskset", "-c",
+              std::to_string(cpus > 0 ? cpus - 1 : 0)};
+    }
+    argv.push_back(exe);
+    argv.push_back("--benchmark_format=json");
     if (options.repetitions > 1) {
       argv.push_back("--benchmark_repetitions=" + std::to_string(options.repetitions));
       argv.push_back("--benchmark_report_aggregates_only=true");
@@ -286,7 +294,12 @@ std::string format_bench_table(const BenchRun& run) {
   for (const BenchResult& r : run.results) {
     w = std::max(w, r.executable.size() + 2 + r.name.size());
   }
-  std::string out = pad("benchmark", w, false) + "  " + pad("median", 12, true) + "  " +
+  std::string out;
+  if (run.realtime_priority > 0) {
+    out += "(each executable under SCHED_FIFO priority " + std::to_string(run.realtime_priority) +
+           ", pinned to one CPU)\n";
+  }
+  out += pad("benchmark", w, false) + "  " + pad("median", 12, true) + "  " +
                     pad("baseline", 12, true) + "  " + pad("ratio", 10, true) + "  counters\n";
   out += std::string(w + 2 + 12 + 2 + 12 + 2 + 10 + 10, '-') + "\n";
   for (const BenchResult& r : run.results) {
@@ -315,6 +328,7 @@ std::string format_bench_table(const BenchRun& run) {
 Json bench_json(const BenchRun& run) {
   Json j = Json::object();
   j.set("schema", "imp-bench/1");
+  j.set("realtime_priority", run.realtime_priority);
   Json list = Json::array();
   for (const BenchResult& r : run.results) {
     Json o = Json::object();

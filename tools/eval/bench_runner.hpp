@@ -25,6 +25,9 @@ struct BenchOptions {
   double min_time_s = 0.0;     ///< --benchmark_min_time (0: the library's default)
   double timeout_s = 600.0;    ///< per executable
   std::string work_dir;        ///< where the JSON outputs go (empty: a temporary folder)
+  /// > 0: run each executable as the control thread runs on a board, under SCHED_FIFO at this
+  /// priority (chrt -f) and pinned to the last online CPU (taskset); 0: as an ordinary process.
+  int realtime_priority = 0;
 };
 
 struct BenchResult {
@@ -47,6 +50,7 @@ struct BenchRun {
   std::vector<std::string> executables_found;
   std::vector<BenchResult> results;
   std::vector<std::string> problems;  ///< executables that failed, timed out, bad output
+  int realtime_priority = 0;          ///< BenchOptions::realtime_priority of the run
 };
 
 /// Every executable file named *_bench under `build_dir` (CMakeFiles skipped), sorted.

@@ -30,6 +30,9 @@ constexpr const char* kHelp =
     "  --min-time S       --benchmark_min_time per repetition, seconds (default: library's)\n"
     "  --timeout S        give up on an executable after S seconds (default 600)\n"
     "  --build-dir DIR    build tree to search (default: the one this imp was built in)\n"
+    "  --realtime P       run each executable under SCHED_FIFO priority P (1..99, chrt -f),\n"
+    "                     pinned to the last CPU (taskset), as the control thread runs on a\n"
+    "                     board; needs root or CAP_SYS_NICE. The table's header says so\n"
     "  --list             list the executables found and exit\n"
     "  -h, --help         this text\n";
 
@@ -66,6 +69,8 @@ int run_bench(int argc, char** argv) {
       options.min_time_s = args.number(0.001, 1e6);
     } else if (args.is("--timeout")) {
       options.timeout_s = args.number(0.001, 1e6);
+    } else if (args.is("--realtime")) {
+      options.realtime_priority = static_cast<int>(args.integer(1, 99));
     } else if (args.is("--build-dir")) {
       options.build_dir = args.value();
     } else {

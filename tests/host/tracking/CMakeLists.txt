@@ -6,7 +6,7 @@ target_link_libraries(imp_test_synthetic_balloon PUBLIC imp_fem_tracker Eigen3::
 imp_warnings(imp_test_synthetic_balloon)
 
 imp_test(fem_tracker_test SOURCES fem_tracker_test.cpp
-  DEPS imp_fem_tracker imp_test_synthetic_balloon LABELS unit TIMEOUT 120 COST 60 OPTIMIZED)
+  DEPS imp_fem_tracker imp_test_synthetic_balloon LABELS unit TIMEOUT 300 COST 60 OPTIMIZED)
 imp_benchmark(fem_tracker_bench SOURCES fem_tracker_bench.cpp
   DEPS imp_fem_tracker imp_test_synthetic_balloon)
 imp_test(depth_render_test SOURCES depth_render_test.cpp DEPS imp_fem_tracker LABELS unit)

@@ -102,6 +102,22 @@ TEST(BenchRunner, FindsRunsAndFiltersExecutables) {
   const report::Json j = bench_json(run);
   EXPECT_EQ(j.find("schema")->as_string(), "imp-bench/1");
 
+  EXPECT_EQ(j.find("realtime_priority")->as_number(), 0.0);
+
+  // --realtime: the same executable under chrt -f / taskset, said in the table and the JSON.
+  // Without the privilege chrt fails, and that is reported as a problem, not hidden.
+  o.realtime_priority = 1;
+  const BenchRun rt_run = run_benchmarks(o);
+  if (rt_run.problems.empty()) {
+    ASSERT_FALSE(rt_run.results.empty());
+    EXPECT_NE(format_bench_table(rt_run).find("under SCHED_FIFO priority 1"), std::string::npos);
+    EXPECT_EQ(bench_json(rt_run).find("realtime_priority")->as_number(), 1.0);
+  } else {
+    EXPECT_TRUE(rt_run.results.empty());
+    EXPECT_NE(rt_run.problems.front().find("fake_bench"), std::string::npos);
+  }
+  o.realtime_priority = 0;
+
   o.filter = "NoSuchBenchmark";
   EXPECT_TRUE(run_benchmarks(o).results.empty());
   o.filter = "([";

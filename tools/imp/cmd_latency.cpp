@@ -1,9 +1,7 @@
 // `imp latency`: wake-up latency of a 200 Hz SCHED_FIFO loop beside cyclictest at the same
 // period and priority in the same run (docs/latency.md).
-#include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <cstdlib>
 #include <stdexcept>
 #include <string>
 

@@ -63,11 +63,7 @@ struct Options {
   bool axis_given = false;
 };
 
-[[noreturn]] void usage_error(const std::string& what) {
-  throw std::invalid_argument(what + " (imp param --help lists the options)");
-}
-
-double parse_number(std::string_view option, const std::string& text) {
+double parse_number(const ArgReader& args, std::string_view option, const std::string& text) {
   if (text == "inf" || text == "+inf") return std::numeric_limits<double>::infinity();
   std::size_t used = 0;
   double value = 0.0;
@@ -77,12 +73,12 @@ double parse_number(std::string_view option, const std::string& text) {
     used = 0;
   }
   if (used == 0 || used != text.size() || std::isnan(value)) {
-    usage_error(std::string(option) + ": '" + text + "' is not a number");
+    args.fail(std::string(option) + ": '" + text + "' is not a number");
   }
   return value;
 }
 
-long long parse_index(std::string_view option, const std::string& text) {
+long long parse_index(const ArgReader& args, std::string_view option, const std::string& text) {
   std::size_t used = 0;
   long long value = -1;
   try {
@@ -91,25 +87,25 @@ long long parse_index(std::string_view option, const std::string& text) {
     used = 0;
   }
   if (used == 0 || used != text.size()) {
-    usage_error(std::string(option) + ": '" + text + "' is not an integer");
+    args.fail(std::string(option) + ": '" + text + "' is not an integer");
   }
-  if (value < 0) usage_error(std::string(option) + ": " + text + " must not be negative");
+  if (value < 0) args.fail(std::string(option) + ": " + text + " must not be negative");
   return value;
 }
 
-Eigen::Vector3d parse_axis(const std::string& text) {
+Eigen::Vector3d parse_axis(const ArgReader& args, const std::string& text) {
   Eigen::Vector3d v;
   std::size_t start = 0;
   for (int k = 0; k < 3; ++k) {
     const std::size_t comma = text.find(',', start);
     if ((k < 2) != (comma != std::string::npos)) {
-      usage_error("--axis: '" + text + "' is not three comma-separated numbers X,Y,Z");
+      args.fail("--axis: '" + text + "' is not three comma-separated numbers X,Y,Z");
     }
-    v[k] = parse_number("--axis", text.substr(start, k < 2 ? comma - start : std::string::npos));
+    v[k] = parse_number(args, "--axis", text.substr(start, k < 2 ? comma - start : std::string::npos));
     start = comma + 1;
   }
   if (!v.allFinite() || !(v.norm() > 0.0)) {
-    usage_error("--axis: '" + text + "' must be a finite, non-zero vector");
+    args.fail("--axis: '" + text + "' must be a finite, non-zero vector");
   }
   return v;
 }
@@ -127,26 +123,26 @@ Options parse(int argc, char** argv, bool& help) {
     if (args.is("--mesh")) {
       o.mesh = args.value();
     } else if (args.is("--seed")) {
-      o.seed = parse_index("--seed", args.value());
+      o.seed = parse_index(args, "--seed", args.value());
     } else if (args.is("--radius")) {
-      o.radius = parse_number("--radius", args.value());
+      o.radius = parse_number(args, "--radius", args.value());
       have_radius = true;
     } else if (args.is("--out")) {
       o.out = args.value();
     } else if (args.is("--axis")) {
-      o.axis = parse_axis(args.value());
+      o.axis = parse_axis(args, args.value());
       o.axis_given = true;
     } else {
       args.unknown();
     }
   }
-  if (o.mesh.empty()) usage_error("--mesh FILE is required");
-  if (o.seed < 0) usage_error("--seed V is required");
-  if (!have_radius) usage_error("--radius R is required");
+  if (o.mesh.empty()) args.fail("--mesh FILE is required");
+  if (o.seed < 0) args.fail("--seed V is required");
+  if (!have_radius) args.fail("--radius R is required");
   if (!(o.radius > 0.0)) {
-    usage_error("--radius: " + std::to_string(o.radius) + " must be positive (or 'inf')");
+    args.fail("--radius: " + std::to_string(o.radius) + " must be positive (or 'inf')");
   }
-  if (o.out.empty()) usage_error("--out: empty file name");
+  if (o.out.empty()) args.fail("--out: empty file name");
   return o;
 }
 

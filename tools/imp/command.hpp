@@ -58,8 +58,6 @@ class ArgReader {
   [[nodiscard]] bool flag(std::string_view name) const;
   /// The current argument is the first one (where a subcommand takes a word, as `imp eval paper`).
   [[nodiscard]] bool first() const { return i_ == 1; }
-  /// The current option's name, e.g. "--seconds".
-  [[nodiscard]] const std::string& name() const { return name_; }
 
   /// The current option's value: after '=' or the next argument. @throws when there is none.
   std::string value();

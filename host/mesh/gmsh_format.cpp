@@ -11,7 +11,7 @@
 namespace imp::host {
 namespace {
 
-constexpr long long kMaxCount = 100'000'000;
+using detail::kMaxMeshFileCount;
 
 /// Nodes per element for the types a volume mesh may carry besides its tetrahedra, or −1.
 int lower_dim_nodes(long long type) {
@@ -147,7 +147,7 @@ class GmshParser {
 
   void read_nodes_v2() {
     in_.require_line("the number of nodes");
-    const long long n = in_.count("number of nodes", kMaxCount);
+    const long long n = in_.count("number of nodes", kMaxMeshFileCount);
     in_.end_of_line("the number of nodes");
     for (long long i = 0; i < n; ++i) {
       if (!in_.next() || in_.joined() == "$EndNodes") {
@@ -163,15 +163,15 @@ class GmshParser {
 
   void read_nodes_v4() {
     in_.require_line("'<numEntityBlocks> <numNodes> <minNodeTag> <maxNodeTag>'");
-    const long long blocks = in_.count("number of entity blocks", kMaxCount);
-    const long long n = in_.count("number of nodes", kMaxCount);
+    const long long blocks = in_.count("number of entity blocks", kMaxMeshFileCount);
+    const long long n = in_.count("number of nodes", kMaxMeshFileCount);
     long long seen = 0;
     for (long long b = 0; b < blocks; ++b) {
       in_.require_line("a node block header '<entityDim> <entityTag> <parametric> <numNodes>'");
       const long long dim = in_.integer("entity dimension");
       (void)in_.integer("entity tag");
       const long long parametric = in_.integer("parametric flag");
-      const long long count = in_.count("number of nodes in block", kMaxCount);
+      const long long count = in_.count("number of nodes in block", kMaxMeshFileCount);
       in_.end_of_line("the node block header");
       if (seen + count > n) {
         in_.fail("node blocks hold more than the " + std::to_string(n) + " nodes declared");
@@ -227,7 +227,7 @@ class GmshParser {
 
   void read_elements_v2() {
     in_.require_line("the number of elements");
-    const long long m = in_.count("number of elements", kMaxCount);
+    const long long m = in_.count("number of elements", kMaxMeshFileCount);
     in_.end_of_line("the number of elements");
     for (long long i = 0; i < m; ++i) {
       if (!in_.next() || in_.joined() == "$EndElements") {
@@ -252,7 +252,7 @@ class GmshParser {
     in_.require_line("'<numPoints> <numCurves> <numSurfaces> <numVolumes>'");
     std::array<long long, 4> counts{};
     for (auto& c : counts)
-      c = in_.count("number of entities", kMaxCount);
+      c = in_.count("number of entities", kMaxMeshFileCount);
     in_.end_of_line("the entity counts");
     for (int dim = 0; dim < 4; ++dim) {
       for (long long e = 0; e < counts[static_cast<std::size_t>(dim)]; ++e) {
@@ -266,7 +266,7 @@ class GmshParser {
         for (long long k = 0; k < nphys; ++k)
           phys.push_back(in_.integer("physical tag"));
         if (dim > 0) {
-          const long long nb = in_.count("number of bounding entities", kMaxCount);
+          const long long nb = in_.count("number of bounding entities", kMaxMeshFileCount);
           for (long long k = 0; k < nb; ++k)
             (void)in_.integer("bounding entity");
         }
@@ -278,15 +278,15 @@ class GmshParser {
 
   void read_elements_v4() {
     in_.require_line("'<numEntityBlocks> <numElements> <minTag> <maxTag>'");
-    const long long blocks = in_.count("number of entity blocks", kMaxCount);
-    const long long m = in_.count("number of elements", kMaxCount);
+    const long long blocks = in_.count("number of entity blocks", kMaxMeshFileCount);
+    const long long m = in_.count("number of elements", kMaxMeshFileCount);
     long long seen = 0;
     for (long long b = 0; b < blocks; ++b) {
       in_.require_line("an element block header '<entityDim> <entityTag> <type> <count>'");
       const long long dim = in_.integer("entity dimension");
       const long long tag = in_.integer("entity tag");
       const long long type = in_.integer("element type");
-      const long long count = in_.count("number of elements in block", kMaxCount);
+      const long long count = in_.count("number of elements in block", kMaxMeshFileCount);
       in_.end_of_line("the element block header");
       if (type != 4 && lower_dim_nodes(type) < 0) {
         in_.fail("unsupported element: " + type_name(type) +

@@ -12,6 +12,9 @@
 
 namespace imp::host::detail {
 
+/// The largest node, element or entity count a mesh file may declare.
+inline constexpr long long kMaxMeshFileCount = 100'000'000;
+
 class LineReader {
  public:
   /// `comment`: character that starts a comment running to the end of the line (0: none).

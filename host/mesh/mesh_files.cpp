@@ -52,7 +52,6 @@ void check_tet_at(const TetMesh& mesh, std::size_t i, const std::string& file, i
 }  // namespace detail
 
 namespace {
-constexpr long long kMaxCount = 100'000'000;
 
 void write_file(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
@@ -69,7 +68,7 @@ TetMesh parse_tetgen(std::string_view node_text, std::string_view node_name,
   TetMesh mesh;
   detail::LineReader nodes(node_text, std::string(node_name), '#', true);
   nodes.require_line("the .node header '<#points> 3 <#attributes> <0|1 markers>'");
-  const long long n = nodes.count("number of points", kMaxCount);
+  const long long n = nodes.count("number of points", detail::kMaxMeshFileCount);
   const long long dim = nodes.integer("dimension");
   if (dim != 3) nodes.fail("dimension must be 3, found " + std::to_string(dim));
   const long long attributes = nodes.count("number of attributes", 1000);
@@ -112,7 +111,7 @@ TetMesh parse_tetgen(std::string_view node_text, std::string_view node_name,
 
   detail::LineReader ele(ele_text, std::string(ele_name), '#', true);
   ele.require_line("the .ele header '<#tetrahedra> 4 <#attributes>'");
-  const long long m = ele.count("number of tetrahedra", kMaxCount);
+  const long long m = ele.count("number of tetrahedra", detail::kMaxMeshFileCount);
   const long long per = ele.integer("nodes per tetrahedron");
   if (per != 4) {
     ele.fail("unsupported element: " + std::to_string(per) +

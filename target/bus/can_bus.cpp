@@ -1,6 +1,10 @@
 #include "target/bus/can_bus.hpp"
 
+#include <cstring>
+
 namespace imp::bus {
+
+std::string errno_text(int err) { return std::strerror(err); }
 
 const char* to_string(BusStatus status) {
   switch (status) {

@@ -88,4 +88,7 @@ struct OpenResult {
   [[nodiscard]] bool ok() const { return bus != nullptr; }
 };
 
+/// strerror(err) as a string, for the backends' error texts (configuration time).
+std::string errno_text(int err);
+
 }  // namespace imp::bus

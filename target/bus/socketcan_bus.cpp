@@ -50,10 +50,6 @@ static_assert(proto::can_error::kCtrlRxOverflow == CAN_ERR_CRTL_RX_OVERFLOW &&
 
 namespace {
 
-std::string errno_text(int err) {
-  return std::string(std::strerror(err));
-}
-
 OpenResult<SocketCanBus> failure(std::string text) {
   OpenResult<SocketCanBus> r;
   r.error = std::move(text);

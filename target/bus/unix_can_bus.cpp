@@ -13,10 +13,6 @@
 namespace imp::bus {
 namespace {
 
-std::string errno_text(int err) {
-  return std::string(std::strerror(err));
-}
-
 template <class T>
 OpenResult<T> failure(std::string text) {
   OpenResult<T> r;

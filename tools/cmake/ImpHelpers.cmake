@@ -46,6 +46,11 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     list(APPEND IMP_WARNING_FLAGS -Wno-restrict -Wno-array-bounds -Wno-stringop-overflow)
   endif()
 endif()
+if(CMAKE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # A unity build #includes each .cpp into a generated one, so GCC takes a private type of a
+  # .cpp (in its anonymous namespace) used by a member of its pimpl for a header's type.
+  list(APPEND IMP_WARNING_FLAGS -Wno-subobject-linkage)
+endif()
 if(IMP_WERROR)
   list(APPEND IMP_WARNING_FLAGS -Werror)
 endif()

@@ -7,7 +7,9 @@ set(IMP_CLI_LIBS imp_config imp_sim imp_host_pipeline imp_dem imp_patch imp_surf
 foreach(lib ${IMP_CLI_LIBS})
   target_link_libraries(imp PRIVATE $<TARGET_NAME_IF_EXISTS:${lib}>)
 endforeach()
-set_target_properties(imp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+# Every cmd_*.cpp registers itself with its own kHelp and kRegistrar: one TU each, never unified.
+set_target_properties(imp PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin
+                                     UNITY_BUILD OFF)
 target_compile_definitions(imp PRIVATE IMP_CLI_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 if(IMP_WITH_DDS)
   target_compile_definitions(imp PRIVATE IMP_HAVE_DDS=1)

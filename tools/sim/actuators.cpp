@@ -5,18 +5,9 @@
 #include <limits>
 #include <stdexcept>
 
+#include "tools/sim/internal.hpp"
+
 namespace imp::sim {
-namespace {
-
-std::uint64_t splitmix64(std::uint64_t& x) {
-  std::uint64_t z = (x += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
-
-}  // namespace
-
 ActuatorEmulator::ActuatorEmulator(const ActuatorsConfig& config, std::uint64_t seed)
     : config_(config), count_(config.count), rng_(seed ^ 0xA5A5A5A55A5A5A5Aull) {
   if (const std::string p = bus::validate(config.joint_bus_config()); !p.empty()) {
@@ -30,7 +21,7 @@ ActuatorEmulator::ActuatorEmulator(const ActuatorsConfig& config, std::uint64_t 
 
 bool ActuatorEmulator::lose() {
   if (loss_threshold_ == 0) return false;
-  return splitmix64(rng_) < loss_threshold_;
+  return detail::splitmix64(rng_) < loss_threshold_;
 }
 
 double ActuatorEmulator::motor_position(std::size_t j, double q_joint) const {

@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "tools/sim/internal.hpp"
+
 namespace imp::sim {
 namespace {
 
@@ -15,12 +17,7 @@ constexpr int kGaussianBits = 12;      // 4096-entry table of N(0,1) quantiles
 constexpr double kDentStepM = 0.0005;  // march step along the ray inside the dent cap [m]
 constexpr float kNoSurface = std::numeric_limits<float>::infinity();
 
-std::uint64_t splitmix64(std::uint64_t& x) {
-  std::uint64_t z = (x += 0x9E3779B97F4A7C15ull);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
+using detail::splitmix64;
 
 inline std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
 
@@ -139,7 +136,7 @@ bool ray_box_local(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eig
   return true;
 }
 
-Eigen::Vector3d vec(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+using detail::vec;
 
 const Eigen::Vector3d kRobotAlbedo(48.0, 46.0, 44.0);  // matte black-grey links (BGR)
 const Eigen::Vector3d kTipAlbedo(150.0, 150.0, 150.0);  // bare metal tip

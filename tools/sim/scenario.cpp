@@ -3,6 +3,8 @@
 #include <cmath>
 #include <string>
 
+#include "tools/sim/internal.hpp"
+
 namespace imp::sim {
 namespace {
 
@@ -19,7 +21,7 @@ constexpr std::array<std::pair<InitialPose, std::string_view>, 2> kInitialNames{
     {InitialPose::kIk, "ik"},
 }};
 
-Eigen::Vector3d vec(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+using detail::vec;
 
 }  // namespace
 

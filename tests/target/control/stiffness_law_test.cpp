@@ -446,8 +446,13 @@ TEST_F(StiffnessOnArm, TorquesAreFiniteAtSingularConfigurationsAndHalfTurns) {
   // The 5-DoF Jacobian is rank-deficient when stretched with the wrist aligned; nothing inverts it.
   ASSERT_EQ(robot::forward_kinematics(model_, singular[2], ws), robot::RobotStatus::kOk);
   ASSERT_EQ(robot::geometric_jacobian(model_, ws), robot::RobotStatus::kOk);
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(Eigen::MatrixXd(ws.J_base_tool));
-  EXPECT_LT(svd.singularValues()[4] / svd.singularValues()[0], 1e-6);
+  // σ₅/σ₁ ≤ √(d_min/d_max) for the pivots d of JᵀJ's pivoted LDLᵀ (the last pivot is at least
+  // σ₅², the first at most σ₁²); an SVD would cost this file 10 s of compile time.
+  const Eigen::MatrixXd jtj = ws.J_base_tool.transpose() * ws.J_base_tool;
+  const Eigen::VectorXd d = jtj.ldlt().vectorD().cwiseAbs();
+  ASSERT_EQ(d.size(), 5);
+  ASSERT_GT(d.maxCoeff(), 0.0);
+  EXPECT_LT(std::sqrt(d.minCoeff() / d.maxCoeff()), 1e-6);
 }
 
 TEST_F(StiffnessOnArm, RejectsBadInputsWithZeroTorques) {

@@ -1,7 +1,8 @@
 # The imp command end to end with other processes.
 if(IMP_WITH_DDS AND TARGET imp AND TARGET imp-target)
-  # imp host --publish → imp-target over DDS (loopback configuration), a host killed and a new one
-  # started: 26 s in real time.
+  # imp host --publish → imp-target over DDS, a host killed and a new one started; split across
+  # two network namespaces with a link outage when run as root (30 s in real time), otherwise
+  # over the loopback configuration (26 s).
   add_test(NAME host_to_target_dds_test
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/host_to_target_dds_test.sh $<TARGET_FILE:imp>
                    $<TARGET_FILE:imp-target> ${PROJECT_SOURCE_DIR})

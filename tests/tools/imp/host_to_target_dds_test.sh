@@ -1,27 +1,92 @@
 #!/usr/bin/env bash
-# imp host → imp-target over DDS on one machine (the loopback-only Cyclone configuration), with
-# a host killed mid-run. The host pipeline runs on the simulator in real time and publishes
-# topology and snapshots; the target takes them through its link thread and tracks them at
-# 200 Hz against its loopback actuators. After ~10 s the host gets kill -9: the target must go
-# STALE, then HOLD, at the configured snapshot ages (0.15 s, 1 s), never fault, and return to
-# TRACKING when a second host starts a new session (a second topology, accepted without
-# restarting the target). It prints the capture → first-use latency of the snapshots it used.
+# imp host → imp-target over DDS, with a host killed mid-run and, when split, a link brought down.
+#
+# Split when this machine allows it (root and `ip netns`): imp host in one network namespace and
+# imp-target in another, joined by a veth pair, each side with a Cyclone configuration that names
+# its veth interface and the other side as its only unicast peer (no multicast, no loopback): the
+# PC–board deployment in miniature. Otherwise both run here over the loopback-only configuration,
+# and the test says so.
+#
+# The host pipeline runs on the simulator in real time and publishes topology and snapshots; the
+# target takes them through its link thread and tracks them at 200 Hz against its loopback
+# actuators. Timeline on the target's clock:
+#   0 s   host 1 starts;
+#   11 s  host 1 gets kill -9: the target must go STALE, then HOLD, at the configured snapshot
+#         ages (0.15 s, 1 s), and never fault;
+#   15 s  host 2 starts (a new session): a second topology, accepted without restarting the
+#         target, and TRACKING again;
+#   19 s  split only: the link goes down for 3 s: STALE and HOLD again at the same ages, then
+#         TRACKING again when it comes back, in the same session (no third topology).
+# It prints the capture → first-use latency of the snapshots the target used.
 # usage: host_to_target_dds_test.sh IMP IMP_TARGET SOURCE_DIR
 set -u
 IMP="$1" TARGET="$2" SRC="$3"
 DIR="$(mktemp -d)"
 target_pid="" host_pid=""
-trap 'kill $target_pid $host_pid 2>/dev/null; rm -rf "$DIR"' EXIT
+ns_host="imph$$" ns_target="impt$$"  # also the veth ends' names (at most 15 characters)
+net=$((1 + $$ % 250))
+ip_host="10.214.$net.1" ip_target="10.214.$net.2"
+cleanup() {
+  kill $target_pid $host_pid 2>/dev/null
+  ip netns del "$ns_host" 2>/dev/null; ip netns del "$ns_target" 2>/dev/null
+  rm -rf "$DIR"
+}
+trap cleanup EXIT
 fail() { echo "FAIL: $*"; echo "--- imp-target:"; cat "$DIR/target.out"; echo "--- imp host 1:";
          cat "$DIR/host1.out"; echo "--- imp host 2:"; cat "$DIR/host2.out" 2>/dev/null; exit 1; }
 now() { date +%s.%N; }
 export CYCLONEDDS_URI="file://$SRC/protocol/dds/cyclonedds-loopback.xml"
+
+# cyclone_xml INTERFACE PEER: one side of the split link.
+cyclone_xml() {
+  cat <<XML
+<?xml version="1.0" encoding="UTF-8"?>
+<CycloneDDS xmlns="https://cdds.io/config"><Domain Id="any">
+  <General><Interfaces><NetworkInterface name="$1" multicast="false"/></Interfaces>
+    <AllowMulticast>false</AllowMulticast><MaxMessageSize>65500B</MaxMessageSize></General>
+  <Discovery><ParticipantIndex>auto</ParticipantIndex>
+    <MaxAutoParticipantIndex>20</MaxAutoParticipantIndex>
+    <Peers><Peer Address="$2"/></Peers></Discovery>
+</Domain></CycloneDDS>
+XML
+}
+split=0 why_not=""
+if [ "$(id -u)" -ne 0 ]; then
+  why_not="not root"
+elif ! command -v ip >/dev/null; then
+  why_not="iproute2 'ip' not found"
+elif ! ip netns add "$ns_host" 2>/dev/null; then
+  why_not="'ip netns add' failed"
+elif ip netns add "$ns_target" && ip link add "$ns_host" type veth peer name "$ns_target" &&
+     ip link set "$ns_host" netns "$ns_host" && ip link set "$ns_target" netns "$ns_target" &&
+     ip -n "$ns_host" addr add "$ip_host/24" dev "$ns_host" &&
+     ip -n "$ns_target" addr add "$ip_target/24" dev "$ns_target" &&
+     ip -n "$ns_host" link set "$ns_host" up && ip -n "$ns_target" link set "$ns_target" up &&
+     ip -n "$ns_host" link set lo up && ip -n "$ns_target" link set lo up; then
+  split=1
+else
+  why_not="the veth link between two namespaces could not be built"
+fi
+if [ "$split" -eq 1 ]; then
+  cyclone_xml "$ns_host" "$ip_target" > "$DIR/host.xml"
+  cyclone_xml "$ns_target" "$ip_host" > "$DIR/target.xml"
+  # ip netns exec and env exec the command: $! stays imp's own pid, for the kill.
+  on_host=(ip netns exec "$ns_host" env CYCLONEDDS_URI="file://$DIR/host.xml")
+  on_target=(ip netns exec "$ns_target" env CYCLONEDDS_URI="file://$DIR/target.xml")
+  echo "split: imp host in namespace $ns_host ($ip_host), imp-target in $ns_target" \
+       "($ip_target), over a veth pair"
+  target_seconds=30 host2_seconds=12
+else
+  on_host=(env) on_target=(env)
+  echo "not split ($why_not): imp host and imp-target on this machine over loopback DDS"
+  target_seconds=26 host2_seconds=8
+fi
 # The host command (an array, not a function: $! must be imp's own pid for the kill).
-host=("$IMP" host --source "sim:$SRC/tools/scenarios/default.toml"
+host=("${on_host[@]}" "$IMP" host --source "sim:$SRC/tools/scenarios/default.toml"
       --config "$SRC/tools/dryrun/pipeline.toml" --publish --quiet)
 
 cat > "$DIR/target.toml" <<TOML
-seconds = 26.0
+seconds = $target_seconds
 status_period = 0.1
 [input]
 source = "dds"
@@ -33,14 +98,25 @@ max_clock_offset = 0.5
 can_timeout = 0.25
 TOML
 t0=$(now)
-"$TARGET" --config "$DIR/target.toml" > "$DIR/target.out" 2>&1 &
+"${on_target[@]}" "$TARGET" --config "$DIR/target.toml" > "$DIR/target.out" 2>&1 &
 target_pid=$!
 "${host[@]}" --seconds 60 > "$DIR/host1.out" 2>&1 &
 host_pid=$!
 sleep 11
 kill -9 "$host_pid"; t_kill=$(now); wait "$host_pid" 2>/dev/null; host_pid=""
 sleep 4
-"${host[@]}" --seconds 8 > "$DIR/host2.out" 2>&1 || fail "the second imp host exited with $?"
+"${host[@]}" --seconds $host2_seconds > "$DIR/host2.out" 2>&1 &
+host_pid=$!
+if [ "$split" -eq 1 ]; then
+  sleep 4
+  ip -n "$ns_host" link set "$ns_host" down || fail "could not bring the link down"
+  t_down=$(now)
+  sleep 3
+  ip -n "$ns_host" link set "$ns_host" up || fail "could not bring the link up"
+  t_up=$(now)
+fi
+wait "$host_pid"; rc=$?; host_pid=""
+[ "$rc" -eq 0 ] || fail "the second imp host exited with $rc"
 wait "$target_pid"; rc=$?; target_pid=""
 [ "$rc" -eq 0 ] || fail "imp-target exited with $rc"
 grep -v "^t=" "$DIR/target.out"
@@ -80,4 +156,18 @@ awk -v k="$kill_s" -v s="$stale" -v h="$hold" 'BEGIN {
   if (h - s < 0.65 || h - s > 1.05) exit 1 }' ||
   fail "kill at $kill_s s: STALE at $stale s, HOLD at $hold s (expected STALE within -0.4..+0.6 s of the kill, HOLD 0.65..1.05 s after STALE)"
 echo "kill -9 at $kill_s s: STALE at $stale s, HOLD at $hold s, TRACKING again at $back s"
-echo "PASS: $used snapshots used, $(count TRACKING) ticks in TRACKING, no fault"
+if [ "$split" -eq 1 ]; then
+  down_s=$(echo "$t_down - $t0" | bc); up_s=$(echo "$t_up - $t0" | bc)
+  stale2=$(first_after STALE "$down_s"); hold2=$(first_after HOLD "$down_s")
+  back2=$(first_after TRACKING "${hold2:-1e9}")
+  [ -n "$stale2" ] && [ -n "$hold2" ] && [ -n "$back2" ] ||
+    fail "transitions after the link went down at $down_s s: STALE ${stale2:-none}, HOLD ${hold2:-none}, TRACKING ${back2:-none}"
+  awk -v d="$down_s" -v u="$up_s" -v s="$stale2" -v h="$hold2" -v b="$back2" 'BEGIN {
+    # As for the kill; and TRACKING again within 3 s of the link coming back.
+    if (s - d < -0.4 || s - d > 0.6) exit 1
+    if (h - s < 0.65 || h - s > 1.05) exit 1
+    if (b < u - 0.2 || b - u > 3.0) exit 1 }' ||
+    fail "link down at $down_s s, up at $up_s s: STALE at $stale2 s, HOLD at $hold2 s, TRACKING at $back2 s (expected as for the kill, and TRACKING within 3 s of the link coming back)"
+  echo "link down at $down_s s: STALE at $stale2 s, HOLD at $hold2 s; up at $up_s s: TRACKING again at $back2 s"
+fi
+echo "PASS ($([ "$split" -eq 1 ] && echo "split over veth" || echo "loopback")): $used snapshots used, $(count TRACKING) ticks in TRACKING, no fault"

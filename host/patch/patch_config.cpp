@@ -20,6 +20,9 @@ void bind(config::Section& s, PatchConfig& c) {
            "umbilic_absolute");
   s.number("umbilic_absolute", c.umbilic_absolute_1pm, {0.0, 1e4}, "1/m",
            "absolute part of the umbilic test");
+  s.integer_as("normal_rings", c.normal_rings, {0, 4},
+               "vertex normals: 0 = angle-weighted face normals; k = a quadric fitted over each "
+               "vertex's k ring");
   if (s.reading()) {
     const double n = std::hypot(c.reference_direction[0], c.reference_direction[1],
                                 c.reference_direction[2]);

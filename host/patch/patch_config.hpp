@@ -26,6 +26,10 @@ struct PatchConfig {
   /// curvatures differ by less than umbilic_relative·max(|k1|, |k2|) + umbilic_absolute_1pm.
   double umbilic_relative = 0.25;
   double umbilic_absolute_1pm = 0.5;  ///< [1/m]
+  /// Vertex normals of the patch (and so the target's shaded normal): 0 = the angle-weighted
+  /// average of the incident faces; k ≥ 1 = a quadric fitted over each vertex's k ring
+  /// (host/surface/fitted_normals.hpp), which averages the tracking noise over a longer baseline.
+  int normal_rings = 2;
 };
 
 void bind(config::Section& s, PatchConfig& c);

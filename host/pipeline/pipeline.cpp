@@ -112,6 +112,42 @@ const PipelineOutput& Pipeline::back(const FrontResult& in) {
   return o;
 }
 
+const std::vector<std::array<int, 3>>& Pipeline::surface_triangles() {
+  const SurfaceMesh& surface = tracker_->surface();
+  if (selection_mesh_.triangles.size() != surface.triangles.size()) {
+    // Re-indexed from mesh nodes to surface vertices, as the tracker's per-vertex arrays are.
+    selection_mesh_.triangles.resize(surface.triangles.size());
+    for (std::size_t t = 0; t < surface.triangles.size(); ++t) {
+      for (std::size_t c = 0; c < 3; ++c) {
+        selection_mesh_.triangles[t][c] =
+            surface.node_to_vertex[static_cast<std::size_t>(surface.triangles[t][c])];
+      }
+    }
+  }
+  return selection_mesh_.triangles;
+}
+
+std::span<const Eigen::Vector3d> Pipeline::patch_normals(const TrackedFrame& tf) {
+  if (config_.patch.normal_rings <= 0 || tf.positions_m.empty() ||
+      tf.positions_m.size() != tf.normals.size()) {
+    return tf.normals;
+  }
+  if (!normal_fitter_ || normal_fitter_->vertex_count() != tf.positions_m.size()) {
+    normal_fitter_ = std::make_unique<FittedNormals>(tf.positions_m.size(), surface_triangles(),
+                                                     config_.patch.normal_rings);
+  }
+  if (patch_ && patch_->surface_vertex_count() == tf.positions_m.size()) {
+    // Only the patch's vertices reach the snapshot (and its DEM).
+    fitted_normals_ = tf.normals;
+    (void)normal_fitter_->compute(tf.positions_m, tf.normals, fitted_normals_,
+                                  patch_->surface_vertex());
+  } else {
+    fitted_normals_.resize(tf.positions_m.size());
+    (void)normal_fitter_->compute(tf.positions_m, tf.normals, fitted_normals_);
+  }
+  return fitted_normals_;
+}
+
 PipelineOutput& Pipeline::back_stages(const FrontResult& in) {
   PipelineOutput& o = output_;
   o.frame_sequence = in.frame_sequence;
@@ -145,24 +181,17 @@ PipelineOutput& Pipeline::back_stages(const FrontResult& in) {
   }
 
   t0 = SteadyClock::now();
+  const std::span<const Eigen::Vector3d> normals = patch_normals(tf);
   if (!patch_) {
     if (!fitted(tf.status)) {
       o.error = "waiting for the first fitted frame to select the patch";
       return o;
     }
-    // Selection on this frame's surface (triangles re-indexed from mesh nodes to surface
-    // vertices, as the tracker's per-vertex arrays are).
-    const SurfaceMesh& surface = tracker_->surface();
+    // Selection on this frame's surface.
+    (void)surface_triangles();
     selection_mesh_.vertices = tf.positions_m;
-    selection_mesh_.triangles.resize(surface.triangles.size());
-    for (std::size_t t = 0; t < surface.triangles.size(); ++t) {
-      for (std::size_t c = 0; c < 3; ++c) {
-        selection_mesh_.triangles[t][c] =
-            surface.node_to_vertex[static_cast<std::size_t>(surface.triangles[t][c])];
-      }
-    }
     try {
-      patch_ = std::make_unique<SurfacePatch>(selection_mesh_, tf.normals, config_.patch,
+      patch_ = std::make_unique<SurfacePatch>(selection_mesh_, normals, config_.patch,
                                               session_id_);
     } catch (const std::exception& e) {
       ++counters_.selection_failed;
@@ -173,7 +202,7 @@ PipelineOutput& Pipeline::back_stages(const FrontResult& in) {
     ++counters_.sessions;
     o.topology = &patch_->topology();
   }
-  o.patch = patch_->update(tf.positions_m, tf.normals, *state_);
+  o.patch = patch_->update(tf.positions_m, normals, *state_);
   o.times.patch_s = seconds_since(t0);
   if (!o.patch.ok()) {
     ++counters_.patch_failed;

@@ -36,6 +36,7 @@
 #include "host/pointcloud/point_cloud.hpp"
 #include "host/segmentation/segmenter.hpp"
 #include "host/snapshot/snapshot_builder.hpp"
+#include "host/surface/fitted_normals.hpp"
 #include "shared/geometry/mesh_model.hpp"
 #include "shared/snapshot/snapshot_codec.hpp"
 
@@ -142,6 +143,10 @@ class Pipeline {
 
  private:
   PipelineOutput& back_stages(const FrontResult& in);
+  /// The tracked surface's triangles over its vertices (selection_mesh_.triangles), built once.
+  const std::vector<std::array<int, 3>>& surface_triangles();
+  /// The normals the patch gets: the tracker's, or fitted over k rings (patch.normal_rings).
+  std::span<const Eigen::Vector3d> patch_normals(const TrackedFrame& tf);
 
   PipelineConfig config_;
   std::unique_ptr<TrackingStage> tracker_;
@@ -156,6 +161,8 @@ class Pipeline {
   PipelineOutput output_;
   PipelineCounters counters_;
   TriangleMesh selection_mesh_;  ///< scratch for the patch selection
+  std::unique_ptr<FittedNormals> normal_fitter_;  ///< built on the first tracked frame
+  std::vector<Eigen::Vector3d> fitted_normals_;
 };
 
 /// The tracking stage of a configuration: FemTrackingStage on build_object_mesh(config.object)

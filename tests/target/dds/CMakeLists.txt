@@ -18,10 +18,8 @@ if(NOT IMP_TARGET_ONLY)
   imp_test(target_link_test NO_MAIN SOURCES target_link_test.cpp
            DEPS imp_target_link imp_test_link_processes LABELS integration native_only
            TIMEOUT 120 RESOURCE_LOCK dds)
-  # Two network namespaces joined by veth (root only; skips otherwise).
-  imp_test(netns_split_test NO_MAIN SOURCES netns_split_test.cpp
-           DEPS imp_target_link imp_test_link_processes LABELS integration native_only
-           TIMEOUT 90 RESOURCE_LOCK dds)
+  # Host and target split across two network namespaces: tests/tools/imp/host_to_target_dds_test.sh
+  # runs the real imp host and imp-target that way.
 endif()
 
 if(NOT IMP_TARGET_ONLY)

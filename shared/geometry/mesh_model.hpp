@@ -44,6 +44,8 @@ enum class TangentGroup : std::uint8_t {
   kPrincipal = 1,    ///< Group B: the first principal curvature direction at SCS time
 };
 
+/// Only the first vertex_count / triangle_count entries of the arrays mean anything (Eigen's
+/// vectors are not zeroed by `{}`).
 struct PatchTopology {
   std::uint64_t session_id = 0;
   std::uint32_t vertex_count = 0;
@@ -55,6 +57,8 @@ struct PatchTopology {
   std::array<Vec2, kMaxTriangles> principal_tangent_scs{};
 };
 
+/// Only the first vertex_count entries of each array mean anything: Eigen's vectors are not
+/// zeroed by `{}`, so the others (and all of them before a fill) are unspecified.
 struct PatchState {
   std::uint32_t vertex_count = 0;
   std::array<Vec3, kMaxVertices> position{};  ///< robot base frame [m]

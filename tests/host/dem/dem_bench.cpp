@@ -4,7 +4,10 @@
 //                         cheapest "geodesic" a DEM can be compared with);
 //   BM_VertexNormals      the angle-weighted vertex normals the pipeline computes every frame,
 //                         with its own baseline BM_VertexNormals_Baseline: the plain
-//                         area-weighted normals (sum of the face cross products, normalised).
+//                         area-weighted normals (sum of the face cross products, normalised);
+//   BM_FittedNormals      the patch normals fitted over two rings (host/surface/fitted_normals),
+//                         beside BM_FittedNormals_Baseline: the angle-weighted normals they
+//                         start from (the ratio is the fit's cost in units of those).
 // Read `patches_per_s` (items per second); `imp bench` pairs BM_Dem with BM_Dem_Baseline and
 // BM_VertexNormals with BM_VertexNormals_Baseline (ratio = benchmark / baseline).
 #include <benchmark/benchmark.h>
@@ -19,6 +22,7 @@
 
 #include "host/dem/discrete_exponential_map.hpp"
 #include "host/dem/mesh_adjacency.hpp"
+#include "host/surface/fitted_normals.hpp"
 #include "host/surface/sphere_cap.hpp"
 #include "host/surface/vertex_normals.hpp"
 
@@ -129,6 +133,30 @@ void BM_VertexNormals_Baseline(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_VertexNormals_Baseline)->Repetitions(5)->ReportAggregatesOnly(true);
+
+void BM_FittedNormals(benchmark::State& state) {
+  const Patch& p = patch();
+  const host::FittedNormals fit(p.mesh.vertices.size(), p.mesh.triangles, 2);
+  std::vector<Vec3> normals(p.mesh.vertices.size());
+  for (auto _ : state) {
+    (void)fit.compute(p.mesh.vertices, p.normals, normals);
+    benchmark::DoNotOptimize(normals.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["vertices"] = static_cast<double>(p.mesh.vertices.size());
+}
+BENCHMARK(BM_FittedNormals)->Repetitions(5)->ReportAggregatesOnly(true);
+
+void BM_FittedNormals_Baseline(benchmark::State& state) {
+  const Patch& p = patch();
+  std::vector<Vec3> normals(p.mesh.vertices.size());
+  for (auto _ : state) {
+    host::compute_vertex_normals(p.mesh, normals);
+    benchmark::DoNotOptimize(normals.data());
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_FittedNormals_Baseline)->Repetitions(5)->ReportAggregatesOnly(true);
 
 }  // namespace
 }  // namespace imp::dem

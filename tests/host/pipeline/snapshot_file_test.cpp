@@ -26,6 +26,7 @@ std::unique_ptr<geo::PatchTopology> triangle_topology() {
   t->vertex_count = 3;
   t->triangle_count = 1;
   t->triangles[0] = {0, 1, 2};
+  t->uv_scs[0] = {0.0, 0.0};
   t->uv_scs[1] = {0.01, 0.0};
   t->uv_scs[2] = {0.0, 0.01};
   t->principal_tangent_scs[0] = {1.0, 0.0};
@@ -33,8 +34,10 @@ std::unique_ptr<geo::PatchTopology> triangle_topology() {
 }
 
 std::unique_ptr<proto::snapshot::Snapshot> triangle_snapshot(std::uint64_t sequence) {
-  geo::PatchState s;
+  geo::PatchState s;  // Eigen leaves its vectors uninitialised: set every entry that is used
   s.vertex_count = 3;
+  s.position[0] = geo::Vec3::Zero();
+  s.uv_dcs[0] = geo::Vec2::Zero();
   s.position[1] = {0.01, 0.0, 0.0};
   s.position[2] = {0.0, 0.01, 0.0};
   for (auto& n : s.normal) n = {0.0, 0.0, 1.0};

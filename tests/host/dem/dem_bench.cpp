@@ -147,16 +147,11 @@ void BM_FittedNormals(benchmark::State& state) {
 }
 BENCHMARK(BM_FittedNormals)->Repetitions(5)->ReportAggregatesOnly(true);
 
-void BM_FittedNormals_Baseline(benchmark::State& state) {
-  const Patch& p = patch();
-  std::vector<Vec3> normals(p.mesh.vertices.size());
-  for (auto _ : state) {
-    host::compute_vertex_normals(p.mesh, normals);
-    benchmark::DoNotOptimize(normals.data());
-  }
-  state.SetItemsProcessed(state.iterations());
-}
-BENCHMARK(BM_FittedNormals_Baseline)->Repetitions(5)->ReportAggregatesOnly(true);
+// Its baseline is the angle-weighted normals it starts from: BM_VertexNormals under a second name.
+BENCHMARK(BM_VertexNormals)
+    ->Name("BM_FittedNormals_Baseline")
+    ->Repetitions(5)
+    ->ReportAggregatesOnly(true);
 
 }  // namespace
 }  // namespace imp::dem

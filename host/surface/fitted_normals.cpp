@@ -3,9 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-#include <string>
 
 #include <Eigen/Cholesky>
+
+#include "host/dem/mesh_adjacency.hpp"
 
 namespace imp::host {
 
@@ -13,26 +14,9 @@ FittedNormals::FittedNormals(std::size_t vertex_count,
                              std::span<const std::array<int, 3>> triangles, int rings)
     : rings_(rings) {
   if (rings < 1) throw std::invalid_argument("fitted normals: rings must be at least 1");
-  // The one ring as sorted, unique adjacency lists.
-  std::vector<std::vector<std::uint32_t>> adjacent(vertex_count);
-  for (const auto& t : triangles) {
-    for (int c = 0; c < 3; ++c) {
-      const int a = t[static_cast<std::size_t>(c)];
-      const int b = t[static_cast<std::size_t>((c + 1) % 3)];
-      if (a < 0 || b < 0 || static_cast<std::size_t>(a) >= vertex_count ||
-          static_cast<std::size_t>(b) >= vertex_count) {
-        throw std::invalid_argument("fitted normals: a triangle index is out of range (" +
-                                    std::to_string(vertex_count) + " vertices)");
-      }
-      adjacent[static_cast<std::size_t>(a)].push_back(static_cast<std::uint32_t>(b));
-      adjacent[static_cast<std::size_t>(b)].push_back(static_cast<std::uint32_t>(a));
-    }
-  }
-  for (auto& list : adjacent) {
-    std::sort(list.begin(), list.end());
-    list.erase(std::unique(list.begin(), list.end()), list.end());
-  }
-  // The k ring of each vertex by a breadth-first walk of k steps.
+  // The one ring (dem::MeshAdjacency checks the indices), then the k ring of each vertex by a
+  // breadth-first walk of k steps.
+  const dem::MeshAdjacency adjacent(vertex_count, triangles);
   offsets_.assign(vertex_count + 1, 0);
   std::vector<int> seen(vertex_count, -1);
   std::vector<std::uint32_t> frontier, next;
@@ -42,7 +26,8 @@ FittedNormals::FittedNormals(std::size_t vertex_count,
     for (int step = 0; step < rings && !frontier.empty(); ++step) {
       next.clear();
       for (const std::uint32_t u : frontier) {
-        for (const std::uint32_t w : adjacent[u]) {
+        for (const std::int32_t neighbour : adjacent.neighbours(u)) {
+          const auto w = static_cast<std::uint32_t>(neighbour);
           if (seen[w] == static_cast<int>(v)) continue;
           seen[w] = static_cast<int>(v);
           next.push_back(w);

@@ -45,8 +45,8 @@ const char* describe(TetProblem p) {
 
 double longest_edge(const std::array<Eigen::Vector3d, 4>& p) {
   double l = 0.0;
-  for (int i = 0; i < 4; ++i) {
-    for (int j = i + 1; j < 4; ++j)
+  for (std::size_t i = 0; i < 4; ++i) {
+    for (std::size_t j = i + 1; j < 4; ++j)
       l = std::max(l, (p[i] - p[j]).norm());
   }
   return l;

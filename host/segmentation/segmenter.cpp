@@ -478,7 +478,8 @@ void Segmenter::Impl::update_depth_gate(const SegmentationConfig& c, const RgbdF
   depth_samples.clear();
   for (int y = 0; y < height; ++y) {
     const auto* m = mask.ptr<std::uint8_t>(y);
-    const std::uint16_t* d = frame.depth.data() + static_cast<std::size_t>(y) * width;
+    const std::uint16_t* d =
+        frame.depth.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(width);
     for (int x = 0; x < width; ++x) {
       if (m[x] && d[x]) depth_samples.push_back(d[x]);
     }

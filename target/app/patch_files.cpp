@@ -122,7 +122,8 @@ std::string read_snapshot_sequence(const std::string& path, std::vector<WireSnap
     unsigned char le[4];
     if (!f.read(reinterpret_cast<char*>(le), 4)) break;
     const std::uint32_t n =
-        le[0] | (le[1] << 8) | (le[2] << 16) | (static_cast<std::uint32_t>(le[3]) << 24);
+        std::uint32_t{le[0]} | (std::uint32_t{le[1]} << 8) | (std::uint32_t{le[2]} << 16) |
+        (std::uint32_t{le[3]} << 24);
     const std::string where = path + ": record " + std::to_string(out.size());
     if (n < sizeof(proto::snapshot::SnapshotHeader) || n > max_bytes)
       return where + ": size " + std::to_string(n) + " bytes is not a snapshot";

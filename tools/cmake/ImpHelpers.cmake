@@ -22,7 +22,7 @@
 #
 # Include paths are rooted at the repository: #include "shared/geometry/mesh_model.hpp".
 #
-# With IMP_TEST_PCH (GCC) every test executable reuses one precompiled header of gtest, Eigen and
+# With IMP_TEST_PCH (GCC; clang but in the fuzz build) every test executable reuses one precompiled header of gtest, Eigen and
 # the common standard headers (imp_test_pch below), which saves 2–3 s of parsing per test TU.
 #
 # IMP_TEST_CXX_FLAGS are added, after the build type's flags, to the test executables' own
@@ -59,6 +59,15 @@ set(IMP_TEST_CXX_FLAGS "" CACHE STRING
     "Extra flags for the test executables' own sources, e.g. -O0 (libraries keep the build type's)")
 separate_arguments(_imp_test_cxx_flags UNIX_COMMAND "${IMP_TEST_CXX_FLAGS}")
 
+# Precompiled headers are shared between targets with GCC, and with clang outside the fuzz build
+# (its libFuzzer instrumentation differs between targets, and clang refuses a PCH built with
+# other instrumentation).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR (CMAKE_CXX_COMPILER_ID STREQUAL "Clang" AND NOT IMP_FUZZ))
+  set(_imp_can_share_pch ON)
+else()
+  set(_imp_can_share_pch OFF)
+endif()
+
 function(imp_warnings target)
   target_compile_options(${target} PRIVATE ${IMP_WARNING_FLAGS})
 endfunction()
@@ -90,7 +99,7 @@ function(imp_library name)
     target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
     target_link_libraries(${name} PUBLIC ${A_DEPS} PRIVATE ${A_PRIVATE_DEPS})
     imp_warnings(${name})
-    if(IMP_LIB_PCH AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    if(IMP_LIB_PCH AND _imp_can_share_pch)
       _imp_lib_pch_carrier()
       target_precompile_headers(${name} REUSE_FROM imp_lib_pch)
     endif()
@@ -155,7 +164,7 @@ function(imp_test name)
     elseif(_imp_test_cxx_flags)
       set(shares_pch OFF)  # its flags differ from the precompiled header's
     endif()
-    if(IMP_TEST_PCH AND shares_pch AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    if(IMP_TEST_PCH AND shares_pch AND _imp_can_share_pch)
       _imp_test_pch_carrier()
       target_precompile_headers(${name} REUSE_FROM imp_test_pch)
     endif()

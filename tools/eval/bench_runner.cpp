@@ -57,7 +57,7 @@ std::string make_temp_dir() {
 /// Pads to `width` display columns (UTF-8: continuation bytes take no column).
 std::string pad(const std::string& s, std::size_t width, bool right) {
   std::size_t cols = 0;
-  for (unsigned char c : s) cols += (c & 0xC0) != 0x80 ? 1 : 0;
+  for (const char c : s) cols += (static_cast<unsigned char>(c) & 0xC0) != 0x80 ? 1 : 0;
   const std::string fill(cols < width ? width - cols : 0, ' ');
   return right ? fill + s : s + fill;
 }

@@ -174,7 +174,7 @@ void bind(config::Section& s, SceneConfig& c) {
             "direction towards the (directional) light");
   s.number("ambient", c.ambient, {0.0, 1.0}, "", "ambient share of the Lambert shading");
   if (s.reading()) {
-    for (int i = 0; i < 3; ++i) {
+    for (std::size_t i = 0; i < 3; ++i) {
       if (c.room_max_base_m[i] <= c.room_min_base_m[i]) {
         s.fail("room_max_base_m", "must exceed room_min_base_m on every axis");
         break;

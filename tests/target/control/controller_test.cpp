@@ -343,11 +343,7 @@ TEST(ControllerTopology, SwapWhileTickingReinitialisesWithoutStoppingTheLoop) {
     EXPECT_EQ(h.controller->offer_topology(next->topology), OfferStatus::kOk);
     offered = true;
   });
-  int ticks = 0;
-  while (!offered) {
-    h.tick();
-    ++ticks;
-  }
+  while (!offered) h.tick();
   producer.join();
   EXPECT_EQ(h.tick(), Mode::kWaitTopology);
   EXPECT_EQ(h.offer_snapshot(), OfferStatus::kWrongSession);  // session 1 is over

@@ -185,13 +185,13 @@ TEST_F(SampleValidation, RejectsEachKindOfBadSnapshot) {
   // Triangle 0 collapsed in physical space (and DCS): its corners get vertex 0's codes.
   const auto& tri = s_->patch->topology.triangles[0];
   std::uint8_t saved[3][14];
-  for (int k = 0; k < 3; ++k)
-    std::memcpy(saved[k], m.vertices._buffer + 14 * tri[k], 14);
-  for (int k = 1; k < 3; ++k)
-    std::memcpy(m.vertices._buffer + 14 * tri[k], saved[0], 14);
+  for (std::size_t k = 0; k < 3; ++k)
+    std::memcpy(saved[k], m.vertices._buffer + 14 * static_cast<std::size_t>(tri[k]), 14);
+  for (std::size_t k = 1; k < 3; ++k)
+    std::memcpy(m.vertices._buffer + 14 * static_cast<std::size_t>(tri[k]), saved[0], 14);
   expect_snapshot_rejected(RejectReason::kDegenerate);
-  for (int k = 0; k < 3; ++k)
-    std::memcpy(m.vertices._buffer + 14 * tri[k], saved[k], 14);
+  for (std::size_t k = 0; k < 3; ++k)
+    std::memcpy(m.vertices._buffer + 14 * static_cast<std::size_t>(tri[k]), saved[k], 14);
 
   EXPECT_FALSE(v_.check_snapshot(m, 1'020'000'000).has_value());
   EXPECT_EQ(v_.snapshot().header.sequence, 1U);

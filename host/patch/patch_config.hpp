@@ -16,8 +16,10 @@ struct PatchConfig {
   /// Point whose nearest surface vertex becomes the seed when seed_vertex is −1 [m, robot base
   /// frame]. Default: the pole of the simulated balloon (centre (0.26, 0.025, 0.08), R = 0.10).
   std::array<double, 3> seed_point_m{0.26, 0.025, 0.18};
-  /// Geodesic (DEM-estimated) radius of the patch around the seed at selection time [m]. The
-  /// evaluation's circle has a geodesic radius of 2.5 cm and grows with the object.
+  /// Geodesic (DEM-estimated) radius around the seed, at selection time, that the patch covers
+  /// [m]: every surface triangle with a vertex within it is in the patch, so the patch reaches
+  /// up to an edge beyond. The evaluation's circle has a geodesic radius of 2.5 cm and grows
+  /// with the object.
   double radius_m = 0.035;
   /// The SCS u axis at the seed is this direction projected onto the seed's tangent plane (robot
   /// base frame, any length). The DCS carries it from frame to frame.

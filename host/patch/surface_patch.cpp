@@ -237,10 +237,25 @@ SurfacePatch::SurfacePatch(const TriangleMesh& surface, std::span<const Vec3> no
   scs_seed_axis_ = axis;
   seed_axis_ = axis;
   {
+    // The patch covers the geodesic disc of the radius: it takes every triangle that has a
+    // vertex inside the disc, so that a path planned anywhere within the radius lies on the
+    // patch (triangles wholly inside would leave the disc's rim uncovered by up to an edge,
+    // where the target clamps the path onto the patch's border). Their outer vertices are at
+    // most an edge beyond the radius, so the DEM runs that far (and half an edge more, for the
+    // DEM's own error).
+    double longest_edge = 0.0;
+    for (const auto& tri : surface.triangles) {
+      for (std::size_t k = 0; k < 3; ++k) {
+        const Eigen::Vector3d edge = surface.vertices[static_cast<std::size_t>(tri[k])] -
+                                     surface.vertices[static_cast<std::size_t>(tri[(k + 1) % 3])];
+        longest_edge = std::max(longest_edge, edge.norm());
+      }
+    }
     const dem::MeshAdjacency full(nv, surface.triangles);
     dem::DemWorkspace ws(nv);
-    const auto status = dem::compute_dem(full, surface.vertices, normals,
-                                         {static_cast<std::uint32_t>(seed), axis}, config.radius_m, ws);
+    const auto status =
+        dem::compute_dem(full, surface.vertices, normals, {static_cast<std::uint32_t>(seed), axis},
+                         config.radius_m + 1.5 * longest_edge, ws);
     if (status != dem::DemStatus::kOk) {
       fail("the DEM on the surface failed: " + std::string(dem::to_string(status)) + " (vertex " +
            std::to_string(ws.failed_vertex()) + ")");
@@ -248,15 +263,17 @@ SurfacePatch::SurfacePatch(const TriangleMesh& surface, std::span<const Vec3> no
     std::vector<int> selected;
     for (std::size_t t = 0; t < surface.triangles.size(); ++t) {
       const auto& tri = surface.triangles[t];
-      if (ws.reached(static_cast<std::size_t>(tri[0])) && ws.reached(static_cast<std::size_t>(tri[1])) &&
-          ws.reached(static_cast<std::size_t>(tri[2]))) {
+      const auto a = static_cast<std::size_t>(tri[0]), b = static_cast<std::size_t>(tri[1]),
+                 c = static_cast<std::size_t>(tri[2]);
+      const double nearest = std::min({ws.distance(a), ws.distance(b), ws.distance(c)});
+      if (ws.reached(a) && ws.reached(b) && ws.reached(c) && nearest <= config.radius_m) {
         selected.push_back(static_cast<int>(t));
       }
     }
     selected = clean_selection(surface, std::move(selected), seed);
     if (selected.empty()) {
-      fail("no surface triangle lies within radius " + std::to_string(config.radius_m) +
-           " m of seed vertex " + std::to_string(seed) + " (is the radius smaller than an edge?)");
+      fail("no surface triangle reaches within radius " + std::to_string(config.radius_m) +
+           " m of seed vertex " + std::to_string(seed));
     }
     // Patch vertices in the DEM's freeze order (the seed first).
     std::vector<std::int32_t> patch_of(nv, -1);

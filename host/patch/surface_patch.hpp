@@ -3,8 +3,9 @@
 //
 // Selection (constructor, once per session, paper Sec. IV-A/IV-B): the seed material vertex
 // (configured index, or the surface vertex nearest a configured point), the DEM on the whole
-// surface out to the configured geodesic radius, and the surface triangles whose three vertices
-// it reached — cleaned to the edge-connected, vertex-manifold piece around the seed. The patch
+// surface, and the surface triangles with a vertex within the configured geodesic radius (so the
+// patch covers that disc, rim included) — cleaned to the edge-connected, vertex-manifold piece
+// around the seed. The patch
 // keeps these triangles for the whole session (constant cardinality: the bijection of eq. 5–14
 // needs the same triangles in SCS, DCS and physical space).
 //

@@ -8,6 +8,7 @@
 #include <span>
 #include <stdexcept>
 
+#include "host/pipeline/snapshot_file.hpp"
 #include "shared/paths/path.hpp"
 #include "target/bus/joint_bus.hpp"
 #include "target/bus/unix_can_bus.hpp"
@@ -71,6 +72,14 @@ class HostSide final : public sim::FrameSink {
       baseline_front_ = std::make_unique<host::Pipeline>(
           config, [this]() { return simulation_.now_ns(); });
     }
+    if (!options.snapshot_file.empty()) {
+      snapshot_writer_ = std::make_unique<host::SnapshotFileWriter>(options.snapshot_file);
+    }
+  }
+
+  /// Flushes the snapshot file, if any; throws naming it when a write failed.
+  void close_snapshot_file() {
+    if (snapshot_writer_) snapshot_writer_->close();
   }
 
   void on_frame(const host::RgbdFrame& frame, const sim::FrameGroundTruth& truth) override {
@@ -130,6 +139,10 @@ class HostSide final : public sim::FrameSink {
       if (free_front_.ok) dvp_cloud = free_front_.cloud;
     }
 
+    if (snapshot_writer_) {
+      if (out.topology != nullptr) snapshot_writer_->write_topology(*out.topology);
+      if (out.snapshot != nullptr) snapshot_writer_->write_snapshot(*out.snapshot);
+    }
     if (out.topology == nullptr && out.state == nullptr) return;
     Delivery d;
     d.at_ns = frame.capture_time_ns +
@@ -167,6 +180,7 @@ class HostSide final : public sim::FrameSink {
   sim::Simulation& simulation_;
   host::Pipeline pipeline_;
   std::unique_ptr<host::Pipeline> baseline_front_;
+  std::unique_ptr<host::SnapshotFileWriter> snapshot_writer_;
   sim::Renderer robot_free_renderer_;
   host::RgbdFrame free_frame_;
   sim::FrameGroundTruth free_truth_;
@@ -423,6 +437,7 @@ ExperimentResult run_experiment(const sim::Scenario& scenario, const control::Ta
   }
   loop.stop(simulation.now_ns());
   simulation.flush();
+  host.close_snapshot_file();
 
   result.simulated_s = 1e-9 * static_cast<double>(simulation.now_ns());
   result.frames = std::move(host.frames);

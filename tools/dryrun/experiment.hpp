@@ -65,6 +65,8 @@ struct ExperimentOptions {
   double host_latency_s = 0.040;  ///< modelled capture → snapshot-in-use latency [s]
   bool baselines = true;          ///< also run DVP (robot-free render) and DVPO
   std::string log_dir;            ///< simulator ground-truth log (empty: none)
+  /// The host's topologies and snapshots, as `imp host --out` writes them (empty: none).
+  std::string snapshot_file;
   /// Non-null: run this demonstration in TEACH mode (the task is followed before and after).
   const Demonstration* demonstration = nullptr;
   /// Called about once per simulated second with (t, duration).

@@ -41,6 +41,8 @@ constexpr const char* kHelp =
     "  --seconds N        simulated seconds (default: the scenario's run.duration_s)\n"
     "  --latency S        modelled camera-capture -> snapshot-in-use latency (default 0.040)\n"
     "  --log              also write the simulator's ground-truth log to DIR/ground-truth\n"
+    "  --snapshots FILE   also write the host's topology and every snapshot it made to FILE\n"
+    "                     (the format of imp host --out: docs/host.md)\n"
     "  --no-baselines     skip the DVP/DVPO baselines (faster)\n"
     "  --no-plots         do not make the PNG plots\n"
     "  --json             print run.json (metrics, counters, timings) instead of the summary\n"
@@ -84,6 +86,8 @@ int run_dry_run(int argc, char** argv) {
       options.host_latency_s = args.number(0.0, 1.0);
     } else if (args.flag("--log")) {
       log = true;
+    } else if (args.is("--snapshots")) {
+      options.snapshot_file = args.value();
     } else if (args.flag("--no-baselines")) {
       options.baselines = false;
     } else if (args.flag("--no-plots")) {
@@ -110,10 +114,11 @@ int run_dry_run(int argc, char** argv) {
     pr.imp_target = imp_target;
     pr.quiet = quiet;
     pr.json = json;
-    if (!controller_file.empty() || log || !options.baselines || options.host_latency_s != 0.040) {
+    if (!controller_file.empty() || log || !options.baselines || options.host_latency_s != 0.040 ||
+        !options.snapshot_file.empty()) {
       throw std::invalid_argument(
-          "--processes: --controller, --log, --no-baselines and --latency apply to the "
-          "in-process run only (the processes measure their latency; no baselines)");
+          "--processes: --controller, --log, --snapshots, --no-baselines and --latency apply to "
+          "the in-process run only (the processes measure their latency; no baselines)");
     }
     return run_dry_run_processes(pr);
   }

@@ -98,18 +98,36 @@ TEST(SurfacePatch, SelectsTheTrianglesWithinTheGeodesicRadiusAroundTheSeed) {
   EXPECT_EQ(t.vertex_count, patch.vertex_count());
   EXPECT_EQ(t.triangle_count, patch.triangle_count());
   EXPECT_EQ(patch.surface_vertex_count(), s.mesh.vertices.size());
-  // Every surface vertex within 2.9 cm of the pole is in, none beyond 3.0 cm.
+  // The patch covers the disc of 3 cm: every surface vertex within it is in, and the triangles
+  // reaching into it reach at most an edge (2.5 mm, 3.5 mm on the diagonals) beyond it.
   std::vector<std::uint8_t> in(s.mesh.vertices.size(), 0);
   for (const auto v : patch.surface_vertex()) in[static_cast<std::size_t>(v)] = 1;
   for (std::size_t v = 0; v < s.mesh.vertices.size(); ++v) {
     const double d = exact_log(s.mesh.vertices[v], 0.10).norm();
-    if (d < 0.029) {
+    if (d <= 0.0299) {
       EXPECT_TRUE(in[v]) << "vertex " << v << " at " << d;
     }
-    if (d > 0.0301) {
+    if (d > 0.0301 + 0.0036) {
       EXPECT_FALSE(in[v]) << "vertex " << v << " at " << d;
     }
   }
+  // Every point of the disc's rim lies in a patch triangle of the SCS.
+  int uncovered = 0;
+  for (int k = 0; k < 720; ++k) {
+    const double a = 2.0 * std::numbers::pi * k / 720.0;
+    const Vec2 q = 0.0299 * Vec2(std::cos(a), std::sin(a));
+    bool covered = false;
+    for (std::uint32_t i = 0; i < t.triangle_count && !covered; ++i) {
+      const Vec2& p0 = t.uv_scs[t.triangles[i][0]];
+      const Vec2& p1 = t.uv_scs[t.triangles[i][1]];
+      const Vec2& p2 = t.uv_scs[t.triangles[i][2]];
+      const auto cross = [](const Vec2& x, const Vec2& y) { return x.x() * y.y() - x.y() * y.x(); };
+      covered = cross(p1 - p0, q - p0) >= 0.0 && cross(p2 - p1, q - p1) >= 0.0 &&
+                cross(p0 - p2, q - p2) >= 0.0;  // counter-clockwise in the SCS
+    }
+    if (!covered) ++uncovered;
+  }
+  EXPECT_EQ(uncovered, 0) << "of 720 points at 2.99 cm";
   // SCS = the DEM: within 0.1 mm of the exact log map with u = base x.
   double worst = 0.0;
   for (std::uint32_t v = 0; v < t.vertex_count; ++v) {
@@ -119,6 +137,18 @@ TEST(SurfacePatch, SelectsTheTrianglesWithinTheGeodesicRadiusAroundTheSeed) {
   EXPECT_LE(worst, 1e-4);
   EXPECT_NEAR(patch.scs_seed_axis().dot(Vec3::UnitX()), 1.0, 1e-12);
   EXPECT_TRUE(geo::validate_topology(t).ok());
+}
+
+TEST(SurfacePatch, ARadiusBelowAnEdgeGivesTheSeedsFan) {
+  const Surface s = balloon();
+  const SurfacePatch patch(s.mesh, s.normals, config(0.0001), 1);
+  std::size_t fan = 0;
+  for (const auto& tri : s.mesh.triangles) {
+    if (tri[0] == 0 || tri[1] == 0 || tri[2] == 0) ++fan;
+  }
+  ASSERT_GT(fan, 2U);
+  EXPECT_EQ(patch.topology().triangle_count, fan);
+  EXPECT_EQ(patch.topology().vertex_count, fan + 1);  // an inner vertex's fan is a disc
 }
 
 TEST(SurfacePatch, KeepsItsCardinalityWhileTheSurfaceDeforms) {
@@ -142,7 +172,9 @@ TEST(SurfacePatch, KeepsItsCardinalityWhileTheSurfaceDeforms) {
       worst = std::max(worst, (state->uv_dcs[v] - patch.topology().uv_scs[v] * (r / 0.10)).norm());
       EXPECT_EQ(state->position[v], p[static_cast<std::size_t>(patch.surface_vertex()[v])]);
     }
-    EXPECT_LE(worst, 1e-9) << "R = " << r;
+    // Not to rounding: the cap is symmetric, so vertices tie in the DEM's freeze order, and the
+    // scaling's rounding can flip a tie, which changes what the later vertex averages over.
+    EXPECT_LE(worst, 1e-4) << "R = " << r;
   }
 }
 
@@ -246,8 +278,6 @@ TEST(SurfacePatch, SelectionRejectsBadConfigurationsAndSurfaces) {
   c.seed_vertex = static_cast<std::int64_t>(s.mesh.vertices.size());
   EXPECT_NE(message(s.mesh, s.normals, c).find("seed_vertex"), std::string::npos);
   c.seed_vertex = 0;
-  c.radius_m = 0.0001;  // smaller than an edge
-  EXPECT_NE(message(s.mesh, s.normals, c).find("no surface triangle"), std::string::npos);
   c.radius_m = 0.03;
   c.reference_direction = {0.0, 0.0, 1.0};  // along the seed normal
   EXPECT_NE(message(s.mesh, s.normals, c).find("reference_direction"), std::string::npos);

@@ -90,9 +90,12 @@ EvaluatedRun evaluate(const sim::Scenario& scenario, const TaskSpec& task,
       << format_timing("  segmentation", r.segmentation_time)
       << format_timing("  FEM tracking", r.tracking_time)
       << format_timing("target tick compute", r.tick_compute);
-  std::snprintf(line, sizeof line, "max contact force %.2f N; snapshots rejected by target %llu\n\n",
+  std::snprintf(line, sizeof line,
+                "max contact force %.2f N; snapshots rejected by target %llu; path points off the "
+                "patch (clamped onto its rim) %llu ticks\n\n",
                 r.max_contact_force_n,
-                static_cast<unsigned long long>(r.producer.snapshots_rejected));
+                static_cast<unsigned long long>(r.producer.snapshots_rejected),
+                static_cast<unsigned long long>(r.ticks.planner_outside));
   out << line;
   out << "Table I metrics of this run (RMSE; r in cm, angles in 1e-2 rad) beside the paper:\n"
       << eval::paper::format_run(run.metrics, run.condition);
@@ -135,6 +138,8 @@ EvaluatedRun evaluate(const sim::Scenario& scenario, const TaskSpec& task,
   target.set("snapshots_rejected", r.producer.snapshots_rejected);
   target.set("contact_force_limits", r.ticks.contact_force_limits);
   target.set("torque_limits", r.ticks.torque_limits);
+  target.set("planner_outside", r.ticks.planner_outside);
+  target.set("workspace_clamps", r.ticks.workspace_clamps);
   target.set("max_contact_force_n", r.max_contact_force_n);
   j.set("target", target);
   run.json = std::move(j);

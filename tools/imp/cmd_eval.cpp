@@ -116,9 +116,9 @@ dryrun::BatchJob table3_job(const sim::Scenario& base, report::PaperReport& pape
   demo->duration_s = 16.0;
   // Geodesic polar coordinates about the pole: ρ between 1.5 and 2.5 cm, three petals, one
   // turn in 16 s (about 0.9 cm/s), starting where the hold task below puts the tool. It stays
-  // as far from the seed as the paper's circle: the patch (triangles within 3.5 cm, 1.5 cm
-  // edges) does not cover a full disc of 3 cm, and points beyond its rim are clamped onto it
-  // (the replays print how many); and away from the pole, where φ is ill-conditioned.
+  // within the paper's circle, well inside the patch (it covers the disc of 3.5 cm; points
+  // beyond its rim would be clamped onto it, and the replays print how many), and away from
+  // the pole, where φ is ill-conditioned.
   const double w = 2.0 * std::numbers::pi / demo->duration_s;
   demo->hand_path = [=](double t) {
     const double rho = 0.02 + 0.005 * std::sin(3.0 * w * t), psi = w * t;

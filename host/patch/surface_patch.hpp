@@ -5,9 +5,8 @@
 // (configured index, or the surface vertex nearest a configured point), the DEM on the whole
 // surface, and the surface triangles with a vertex within the configured geodesic radius (so the
 // patch covers that disc, rim included) — cleaned to the edge-connected, vertex-manifold piece
-// around the seed. The patch
-// keeps these triangles for the whole session (constant cardinality: the bijection of eq. 5–14
-// needs the same triangles in SCS, DCS and physical space).
+// around the seed. The patch keeps these triangles for the whole session (constant cardinality:
+// the bijection of eq. 5–14 needs the same triangles in SCS, DCS and physical space).
 //
 // It builds the geo::PatchTopology:
 //  - patch vertices re-indexed in the DEM's freeze order (the seed is patch vertex 0), triangles

@@ -22,8 +22,9 @@
 #
 # Include paths are rooted at the repository: #include "shared/geometry/mesh_model.hpp".
 #
-# With IMP_TEST_PCH (GCC; clang but in the fuzz build) every test executable reuses one precompiled header of gtest, Eigen and
-# the common standard headers (imp_test_pch below), which saves 2–3 s of parsing per test TU.
+# With IMP_TEST_PCH (GCC; clang but in the fuzz build) every test executable reuses one
+# precompiled header of gtest, Eigen and the common standard headers (imp_test_pch below), which
+# saves 2–3 s of parsing per test TU.
 #
 # IMP_TEST_CXX_FLAGS are added, after the build type's flags, to the test executables' own
 # sources and their precompiled header only: tools/test builds the test harness at -O0 in the
@@ -62,7 +63,8 @@ separate_arguments(_imp_test_cxx_flags UNIX_COMMAND "${IMP_TEST_CXX_FLAGS}")
 # Precompiled headers are shared between targets with GCC, and with clang outside the fuzz build
 # (its libFuzzer instrumentation differs between targets, and clang refuses a PCH built with
 # other instrumentation).
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR (CMAKE_CXX_COMPILER_ID STREQUAL "Clang" AND NOT IMP_FUZZ))
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR
+   (CMAKE_CXX_COMPILER_ID STREQUAL "Clang" AND NOT IMP_FUZZ))
   set(_imp_can_share_pch ON)
 else()
   set(_imp_can_share_pch OFF)

@@ -142,14 +142,21 @@ TEST(TargetLink, FollowsAHostProcessSurvivesKillDashNineAndAcceptsANewSession) {
   const auto sessions = rec.sessions();
   ASSERT_EQ(sessions.size(), 2U);
   EXPECT_EQ(sessions[1], 0xB0BU);
-  // The new session's first snapshots may overtake its (reliable) topology — DDS orders samples
-  // within a topic, not across topics — and are then rightly rejected as another session's.
-  // Nothing else may be rejected.
+  // Each session's first snapshots may overtake its (reliable) topology — DDS orders samples
+  // within a topic, not across topics — and are then rightly rejected as another session's or as
+  // topology-less. How many depends on scheduling (a loaded CI machine delayed 7), so the test
+  // asserts what must hold instead: nothing else is rejected, and rejections stop once the
+  // topology is in.
   const LinkCounters c = link.counters();
-  const std::uint64_t overtaken = c.rejected[static_cast<std::size_t>(RejectReason::kSession)] +
-                                  c.rejected[static_cast<std::size_t>(RejectReason::kNoTopology)];
-  EXPECT_LE(overtaken, 5U);
-  EXPECT_EQ(c.rejected_total() - overtaken, 0U);
+  const auto overtaken_of = [](const LinkCounters& k) {
+    return k.rejected[static_cast<std::size_t>(RejectReason::kSession)] +
+           k.rejected[static_cast<std::size_t>(RejectReason::kNoTopology)];
+  };
+  EXPECT_EQ(c.rejected_total() - overtaken_of(c), 0U);
+  const std::uint64_t at_c = rec.snapshots.load();
+  ASSERT_TRUE(eventually([&] { return rec.snapshots.load() >= at_c + 10; }, 10.0));
+  EXPECT_EQ(link.counters().rejected_total(), c.rejected_total())
+      << "snapshots were rejected after the session's topology had been accepted";
   kill_host(host_b);
   link.stop();
   EXPECT_GT(link.counters().status_published, 10U) << "50 Hz status while running";

@@ -25,6 +25,34 @@ Vec3 shaded_normal(const PatchView& v, TriangleIndex k, const Vec3& b) {
   return blend / len;
 }
 
+Vec3 shaded_normal_rate(const PatchView& v, TriangleIndex k, const Vec3& b, const Vec3& b_rate) {
+  const Triangle& t = v.triangle(k);
+  const auto& n = v.state->normal;
+  const Vec3 blend = b[0] * n[t[0]] + b[1] * n[t[1]] + b[2] * n[t[2]];
+  const double len = blend.norm();
+  if (len < 1e-9) return Vec3::Zero();
+  const Vec3 unit = blend / len;
+  const Vec3 blend_rate = b_rate[0] * n[t[0]] + b_rate[1] * n[t[1]] + b_rate[2] * n[t[2]];
+  return (blend_rate - unit.dot(blend_rate) * unit) / len;
+}
+
+Vec3 barycentric_rate(const PatchView& v, Space space, TriangleIndex k, const Vec2& rate) {
+  const Triangle& t = v.triangle(k);
+  const Vec2* uv = v.uv(space);
+  const Vec2 c1 = uv[t[0]] - uv[t[2]];
+  const Vec2 c2 = uv[t[1]] - uv[t[2]];
+  const double det = c1.x() * c2.y() - c2.x() * c1.y();
+  const double a1 = (c2.y() * rate.x() - c2.x() * rate.y()) / det;
+  const double a2 = (-c1.y() * rate.x() + c1.x() * rate.y()) / det;
+  return {a1, a2, -a1 - a2};
+}
+
+Vec3 surface_vector(const PatchView& v, TriangleIndex k, const Vec3& b_rate) {
+  const Triangle& t = v.triangle(k);
+  const auto& p = v.state->position;
+  return b_rate[0] * (p[t[0]] - p[t[2]]) + b_rate[1] * (p[t[1]] - p[t[2]]);
+}
+
 Vec2 canonical_point(const PatchView& v, Space space, TriangleIndex k, const Vec3& b) {
   const Triangle& t = v.triangle(k);
   const Vec2* uv = v.uv(space);
@@ -76,22 +104,14 @@ Vec2 map_to_canonical(const PatchView& v, Space to, TriangleIndex k, const Vec3&
 }
 
 Vec3 physical_tangent(const PatchView& v, Space space, TriangleIndex k, TangentGroup group) {
-  const Triangle& t = v.triangle(k);
   Space via = space;
   Vec2 tangent = Vec2::UnitX();
   if (group == TangentGroup::kPrincipal) {
     via = Space::kScs;
     tangent = v.topology->principal_tangent_scs[static_cast<std::size_t>(k)];
   }
-  const Vec2* uv = v.uv(via);
-  // T_c = [u1 − u3, u2 − u3]; solve T_c·a = tangent, then T_p·a.
-  const Vec2 c1 = uv[t[0]] - uv[t[2]];
-  const Vec2 c2 = uv[t[1]] - uv[t[2]];
-  const double det = c1.x() * c2.y() - c2.x() * c1.y();
-  const double a1 = (c2.y() * tangent.x() - c2.x() * tangent.y()) / det;
-  const double a2 = (-c1.y() * tangent.x() + c1.x() * tangent.y()) / det;
-  const auto& p = v.state->position;
-  return a1 * (p[t[0]] - p[t[2]]) + a2 * (p[t[1]] - p[t[2]]);
+  // T_p · T_c⁻¹ · tangent.
+  return surface_vector(v, k, barycentric_rate(v, via, k, tangent));
 }
 
 Mat3 tool_rotation(const Vec3& n, const Vec3& tangent, double spin_rad) {

@@ -50,6 +50,21 @@ struct PatchView {
 /// face normal if the blend vanishes (opposite vertex normals).
 [[nodiscard]] Vec3 shaded_normal(const PatchView& view, TriangleIndex k, const Vec3& bary);
 
+/// Rate ṅ of the shaded normal when the barycentrics change at `bary_rate` (vertex normals
+/// held): (I − nnᵀ) Σ ḃᵢ nᵢ / |Σ bᵢ nᵢ|. Zero where the blend vanishes (face-normal fallback).
+[[nodiscard]] Vec3 shaded_normal_rate(const PatchView& view, TriangleIndex k, const Vec3& bary,
+                                      const Vec3& bary_rate);
+
+/// Barycentric rates ḃ of a point moving at `canonical_rate` through triangle k of `space`:
+/// (ḃ₁, ḃ₂) = T_c⁻¹ u̇ with T_c = [u₁ − u₃, u₂ − u₃], ḃ₃ = −ḃ₁ − ḃ₂. Not finite for a
+/// triangle that is degenerate in that space.
+[[nodiscard]] Vec3 barycentric_rate(const PatchView& view, Space space, TriangleIndex k,
+                                    const Vec2& canonical_rate);
+
+/// The physical vector T_p (ḃ₁, ḃ₂) = ḃ₁ (p₁ − p₃) + ḃ₂ (p₂ − p₃) of triangle k: with
+/// barycentric_rate() it carries a canonical direction or velocity to the surface (eq. 7).
+[[nodiscard]] Vec3 surface_vector(const PatchView& view, TriangleIndex k, const Vec3& bary_rate);
+
 /// Unit normal of triangle k's plane (right-hand rule, outward for a valid patch).
 [[nodiscard]] Vec3 face_normal(const PatchView& view, TriangleIndex k);
 

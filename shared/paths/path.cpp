@@ -26,6 +26,7 @@ PathSample sample_segment(const Segment& s, double tau_s) {
   PathSample out;
   const double u = std::clamp(tau_s / s.duration_s, 0.0, 1.0);
   out.offset_m = s.offset0_m + u * (s.offset1_m - s.offset0_m);
+  out.offset_rate_m_per_s = (s.offset1_m - s.offset0_m) / s.duration_s;
   if (s.kind == SegmentKind::kLine) {
     out.point = s.a + u * (s.b - s.a);
     out.velocity = (s.b - s.a) / s.duration_s;
@@ -53,6 +54,7 @@ PathSample sample(const Path& path, double t_s, PathCursor& cursor) {
       const Segment& last = path.segments[path.segment_count - 1];
       out = sample_segment(last, last.duration_s);
       out.velocity = Vec2::Zero();
+      out.offset_rate_m_per_s = 0.0;
       out.segment = path.segment_count - 1;
       out.finished = true;
       return out;
@@ -74,6 +76,12 @@ PathSample sample(const Path& path, double t_s, PathCursor& cursor) {
 double OffsetProfile::at(double t_s) const {
   const double ramp = rate_m_per_s * std::max(0.0, t_s - delay_s);
   return std::clamp(start_m + ramp, min_m, max_m);
+}
+
+double OffsetProfile::rate_at(double t_s) const {
+  if (!(t_s > delay_s) || rate_m_per_s == 0.0) return 0.0;
+  const double unclamped = start_m + rate_m_per_s * (t_s - delay_s);
+  return unclamped > min_m && unclamped < max_m ? rate_m_per_s : 0.0;
 }
 
 }  // namespace imp::paths

@@ -57,6 +57,7 @@ struct PathSample {
   Vec2 point = Vec2::Zero();
   Vec2 velocity = Vec2::Zero();  ///< d point / dt [m/s]
   double offset_m = 0.0;
+  double offset_rate_m_per_s = 0.0;  ///< d offset_m / dt
   std::uint32_t segment = 0;
   bool finished = false;         ///< t is past the end of a non-looping path (point = end)
 };
@@ -76,6 +77,8 @@ struct OffsetProfile {
   double max_m = 0.10;
 
   [[nodiscard]] double at(double t_s) const;
+  /// d at / dt: the rate while ramping, 0 before the delay and once clamped at min or max.
+  [[nodiscard]] double rate_at(double t_s) const;
 };
 
 }  // namespace imp::paths

@@ -120,6 +120,10 @@ void bind(config::Section& s, SafetyConfig& c) {
 
 void bind(config::Section& s, ControllerConfig& c) {
   s.number("rate", c.rate_hz, {1.0, 10000.0}, "Hz", "control tick rate");
+  s.boolean("damp_relative_to_path", c.damp_relative_to_path,
+            "TRACKING: damp the tool's velocity relative to the path's, -K_D (v_e - v_d), so a "
+            "moving desired pose is followed without lag; false damps the absolute velocity, "
+            "-K_D v_e (the desired pose at rest is the same either way)");
   s.table(
       "modes", [&](config::Section& t) { bind(t, c.modes); },
       "mode thresholds and the behaviour in each mode");
@@ -478,11 +482,11 @@ bool Controller::plan_desired(Plan& plan_out) {
   return true;
 }
 
-void Controller::limit_desired(const geo::Pose& target_in, double step_m, double step_rad) {
+bool Controller::limit_desired(const geo::Pose& target_in, double step_m, double step_rad) {
   geo::Pose target = target_in;
   if (!pose_finite(target)) {
     ++counters_.desired_non_finite;
-    return;  // keep Σd
+    return false;  // keep Σd
   }
   bool clamped = false;
   for (Eigen::Index i = 0; i < 3; ++i) {
@@ -515,6 +519,19 @@ void Controller::limit_desired(const geo::Pose& target_in, double step_m, double
   }
   if (limited && safety_only) ++counters_.step_limits;
   if (blending_ && !limited && mode_ == Mode::kTracking) blending_ = false;
+  return !limited && !clamped;
+}
+
+void Controller::set_desired_twist(const Plan& plan) {
+  // Bounded by the fastest Σd the step limits let through, so a sliver of a canonical triangle
+  // cannot turn into a large damping force.
+  const double v_max = config_.safety.max_step_m / dt_s_;
+  const double w_max = config_.safety.max_step_rad / dt_s_;
+  const double v = plan.velocity.norm();
+  const double w = plan.angular_velocity.norm();
+  desired_twist_.head<3>() = v > v_max ? (plan.velocity * (v_max / v)).eval() : plan.velocity;
+  desired_twist_.tail<3>() =
+      w > w_max ? (plan.angular_velocity * (w_max / w)).eval() : plan.angular_velocity;
 }
 
 void Controller::record_teach(std::int64_t now_ns) {
@@ -582,6 +599,7 @@ Mode Controller::tick(std::int64_t now_ns, std::int64_t wake_latency_ns) {
     }
   }
 
+  desired_twist_.setZero();
   if (mode_ == Mode::kFault || !feedback_ready) {
     // FAULT, or no feedback yet: the damping frame (kp = 0, τ = 0, kd > 0) on every joint.
     if (!joints_.send_damping(config_.safety.fault_damping_nm_s_per_rad).ok())
@@ -612,7 +630,8 @@ Mode Controller::tick(std::int64_t now_ns, std::int64_t wake_latency_ns) {
     contact_force_n_ = 0.0;
     record_teach(now_ns);
   } else {
-    // Σd by mode.
+    // Σd by mode, and the twist v_d the damping is relative to: the path's, while Σd follows it
+    // unhindered (not blending, not step-limited, not clamped); at rest otherwise.
     switch (mode_) {
       case Mode::kTracking:
         path_time_s_ += elapsed_s;
@@ -620,9 +639,12 @@ Mode Controller::tick(std::int64_t now_ns, std::int64_t wake_latency_ns) {
       case Mode::kStale:
         if (plan_desired(plan_)) {
           have_plan_ = true;
-          limit_desired(plan_.desired,
-                        blending_ ? config_.modes.blend_step_m : config_.safety.max_step_m,
-                        blending_ ? config_.modes.blend_step_rad : config_.safety.max_step_rad);
+          const bool follow = !blending_ && mode_ == Mode::kTracking;
+          const bool reached =
+              limit_desired(plan_.desired,
+                            blending_ ? config_.modes.blend_step_m : config_.safety.max_step_m,
+                            blending_ ? config_.modes.blend_step_rad : config_.safety.max_step_rad);
+          if (follow && reached && config_.damp_relative_to_path) set_desired_twist(plan_);
         }
         break;
       case Mode::kHold:
@@ -653,7 +675,7 @@ Mode Controller::tick(std::int64_t now_ns, std::int64_t wake_latency_ns) {
     T_d.translation() = p_d;
     commanded_position_ = p_d;
 
-    law = stiffness_torques(model_, gains, ws_, qd_, T_d, law_);
+    law = stiffness_torques(model_, gains, ws_, qd_, T_d, desired_twist_, law_);
     if (law != LawStatus::kOk) {
       fault(FaultCause::kRobotModel);
     } else {
@@ -720,6 +742,7 @@ void Controller::publish(std::int64_t now_ns, std::int64_t wake_ns, std::int64_t
   t.canonical = plan_.canonical;
   t.planned_position_m = plan_.desired.position;
   t.desired_position_m = commanded_position_;
+  t.desired_velocity_m_s = desired_twist_.head<3>();
   t.desired_quaternion_wxyz = quaternion_wxyz(desired_.rotation);
   t.tool_position_m = ws_.T_base_tool.translation();
   t.tool_quaternion_wxyz = quaternion_wxyz(ws_.T_base_tool.rotation());

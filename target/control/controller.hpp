@@ -121,6 +121,9 @@ struct SafetyConfig {
 
 struct ControllerConfig {
   double rate_hz = 200.0;  ///< tick rate: the period dt used by rate limits and path time
+  /// TRACKING: damp the tool's velocity relative to the path's (−K_D (v_e − v_d), v_d from
+  /// Plan::velocity) rather than its absolute velocity, which trails a moving Σd by K_t⁻¹ K_D v_d.
+  bool damp_relative_to_path = true;
   ModeConfig modes;
   SafetyConfig safety;
   StiffnessGains gains;  ///< used until a task brings its own (set_task)
@@ -179,6 +182,7 @@ struct Telemetry {
   geo::Vec2 canonical = geo::Vec2::Zero();           ///< p(t)
   geo::Vec3 planned_position_m = geo::Vec3::Zero();  ///< the planner's Σd
   geo::Vec3 desired_position_m = geo::Vec3::Zero();  ///< Σd after safety (commanded)
+  geo::Vec3 desired_velocity_m_s = geo::Vec3::Zero();  ///< ṗ_d the damping is relative to
   std::array<double, 4> desired_quaternion_wxyz{1, 0, 0, 0};
   geo::Vec3 tool_position_m = geo::Vec3::Zero();  ///< measured Σe (forward kinematics)
   std::array<double, 4> tool_quaternion_wxyz{1, 0, 0, 0};
@@ -324,7 +328,8 @@ class Controller {
   void enter_mode(Mode mode);
   void fault(FaultCause cause);
   bool plan_desired(Plan& plan);
-  void limit_desired(const geo::Pose& target, double step_m, double step_rad);
+  bool limit_desired(const geo::Pose& target, double step_m, double step_rad);
+  void set_desired_twist(const Plan& plan);
   void record_teach(std::int64_t now_ns);
   void publish(std::int64_t now_ns, std::int64_t wake_ns, std::int64_t compute_ns);
 
@@ -366,6 +371,7 @@ class Controller {
   geo::Pose desired_;  // Σd commanded
   geo::Pose hold_target_;
   geo::Vec3 commanded_position_ = geo::Vec3::Zero();  // Σd position after the force bound
+  Vector6 desired_twist_ = Vector6::Zero();           // v_d the damping is relative to
   bool started_ = false;
   bool have_desired_ = false;
   bool have_plan_ = false;

@@ -89,9 +89,26 @@ PlanStatus plan(const geo::PatchView& view, const Task& task, double t_s, Planne
   const geo::Vec3 p = r + offset * n;
   if (!p.allFinite() || !R.allFinite()) return PlanStatus::kNonFinite;
 
+  // The path's velocity carried through the same map (see Plan::velocity).
+  geo::Vec3 v = geo::Vec3::Zero();
+  geo::Vec3 w = geo::Vec3::Zero();
+  if (loc.inside) {
+    const geo::Vec3 b_rate = geo::barycentric_rate(view, task.space, loc.triangle, s.velocity);
+    const geo::Vec3 n_rate = geo::shaded_normal_rate(view, loc.triangle, loc.bary, b_rate);
+    const double offset_rate = s.offset_rate_m_per_s + task.offset.rate_at(t_s);
+    v = geo::surface_vector(view, loc.triangle, b_rate) + offset_rate * n + offset * n_rate;
+    w = n.cross(n_rate);
+    if (!v.allFinite() || !w.allFinite()) {
+      v.setZero();
+      w.setZero();
+    }
+  }
+
   state.hint = loc.triangle;
   out.desired.position = p;
   out.desired.rotation = R;
+  out.velocity = v;
+  out.angular_velocity = w;
   out.canonical = s.point;
   out.surface_point = r;
   out.normal = n;

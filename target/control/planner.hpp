@@ -54,6 +54,12 @@ enum class PlanStatus : std::uint8_t {
 /// One planned point.
 struct Plan {
   geo::Pose desired;                            ///< Σd, base frame
+  /// Σd's twist from the path's progress alone, the surface held as this snapshot has it:
+  /// ṗ_d = T_p ḃ + ḋ n + d ṅ and ω_d = n × ṅ (the turn of the tool axis; the tangent's turn
+  /// about it is left out). Zero when the point is clamped onto the rim or the rate is not
+  /// finite (a canonical triangle degenerate in the task's space).
+  geo::Vec3 velocity = geo::Vec3::Zero();          ///< [m/s], base frame
+  geo::Vec3 angular_velocity = geo::Vec3::Zero();  ///< [rad/s], base frame
   geo::Vec2 canonical = geo::Vec2::Zero();      ///< p(t) in the task's space (before clamping)
   geo::Vec3 surface_point = geo::Vec3::Zero();  ///< the mapped point on the surface
   geo::Vec3 normal = geo::Vec3::UnitZ();        ///< shaded unit outward normal

@@ -143,7 +143,8 @@ Vector6 damping_wrench(const StiffnessGains& gains, const Eigen::Matrix3d& R_bas
 
 LawStatus stiffness_torques(const robot::RobotModel& model, const StiffnessGains& gains,
                             const robot::RobotWorkspace& ws, const JointVector& qdot_rad_s,
-                            const Eigen::Isometry3d& T_base_d, StiffnessOutput& out) {
+                            const Eigen::Isometry3d& T_base_d, const Vector6& v_d_base,
+                            StiffnessOutput& out) {
   const auto n = static_cast<Eigen::Index>(model.num_joints());
   out.tau_nm.setZero(n);
   out.tau_gravity_nm.setZero(n);
@@ -156,15 +157,15 @@ LawStatus stiffness_torques(const robot::RobotModel& model, const StiffnessGains
       ws.J_base_tool.cols() != n || ws.tau_gravity_nm.size() != n || qdot_rad_s.size() != n) {
     return LawStatus::kRobotError;
   }
-  if (!qdot_rad_s.allFinite()) return LawStatus::kNonFiniteInput;
+  if (!qdot_rad_s.allFinite() || !v_d_base.allFinite()) return LawStatus::kNonFiniteInput;
 
   ElasticWrench elastic;
   const LawStatus status = elastic_wrench(gains, ws.T_base_tool, T_base_d, elastic);
   if (status != LawStatus::kOk) return status;
 
   const Vector6 v_e = ws.J_base_tool * qdot_rad_s;
-  const Vector6 h_damping = damping_wrench(gains, T_base_d.linear(), v_e);
-  // eq. (4) in joint space: τ = Jᵀ (h_Δ − K_D v_e) + g(q).
+  const Vector6 h_damping = damping_wrench(gains, T_base_d.linear(), v_e - v_d_base);
+  // eq. (4) in joint space: τ = Jᵀ (h_Δ − K_D (v_e − v_d)) + g(q).
   out.tau_nm.noalias() = ws.J_base_tool.transpose() * (elastic.h_base + h_damping);
   out.tau_nm += ws.tau_gravity_nm;
   if (!out.tau_nm.allFinite()) {

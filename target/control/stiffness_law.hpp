@@ -25,6 +25,10 @@
 //
 //   τ = Jᵀ (h_Δ − K_D v_e) + g(q)
 //
+// The damping may also be taken relative to a moving Σd, −K_D (v_e − v_d), with v_d the desired
+// twist: the spring then holds its equilibrium on a moving target without the constant lag
+// K_t⁻¹ K_D v_d that damping the absolute velocity leaves. v_d = 0 is eq. (4) exactly.
+//
 // (J is 6 × n; with the 5-DoF arm the wrench component the arm cannot produce is simply lost).
 //
 // All functions here are pure (no I/O), allocation-free, lock-free and exception-free; their
@@ -110,17 +114,18 @@ struct ElasticWrench {
 [[nodiscard]] double rotational_potential_j(const Eigen::Vector3d& k_rotation_nm_per_rad,
                                             const Eigen::Quaterniond& q_e_d);
 
-/// Damping wrench −K_D v_e with K_D = blockdiag(R_d D_t R_dᵀ, R_d D_o R_dᵀ), base frame.
+/// Damping wrench −K_D v with K_D = blockdiag(R_d D_t R_dᵀ, R_d D_o R_dᵀ), base frame; v is v_e,
+/// or v_e − v_d when the desired frame moves.
 /// @note real-time safe.
 [[nodiscard]] Vector6 damping_wrench(const StiffnessGains& gains, const Eigen::Matrix3d& R_base_d,
                                      const Vector6& v_e_base);
 
 /// Everything one control tick computes from the law.
 struct StiffnessOutput {
-  JointVector tau_nm;                        ///< τ = Jᵀ(h_Δ − K_D v_e) + g(q) [N·m]
+  JointVector tau_nm;                        ///< τ = Jᵀ(h_Δ − K_D (v_e − v_d)) + g(q) [N·m]
   JointVector tau_gravity_nm;                ///< g(q) [N·m]
   Vector6 h_elastic_base = Vector6::Zero();  ///< h_Δ [N; N·m]
-  Vector6 h_damping_base = Vector6::Zero();  ///< −K_D v_e [N; N·m]
+  Vector6 h_damping_base = Vector6::Zero();  ///< −K_D (v_e − v_d) [N; N·m]
   Vector6 v_e_base = Vector6::Zero();        ///< [ṗ_e; ω_e] = J q̇ [m/s; rad/s]
   Eigen::Isometry3d T_base_e = Eigen::Isometry3d::Identity();  ///< the measured tool pose
   double potential_j = 0.0;                                    ///< V at this tick [J]
@@ -128,13 +133,26 @@ struct StiffnessOutput {
 
 /// Torques of eq. (4) from a workspace on which forward_kinematics(), geometric_jacobian() and
 /// gravity_torques() have already succeeded for the current q (the controller may need the
-/// kinematics for other purposes too). On any error, out.tau_nm is all zeros (size n).
+/// kinematics for other purposes too). `v_d_base` is Σd's twist [ṗ_d; ω_d] (base frame) the
+/// damping is taken relative to. On any error, out.tau_nm is all zeros (size n).
 /// @note real-time safe.
 [[nodiscard]] LawStatus stiffness_torques(const robot::RobotModel& model,
                                           const StiffnessGains& gains,
                                           const robot::RobotWorkspace& ws,
                                           const JointVector& qdot_rad_s,
-                                          const Eigen::Isometry3d& T_base_d, StiffnessOutput& out);
+                                          const Eigen::Isometry3d& T_base_d,
+                                          const Vector6& v_d_base, StiffnessOutput& out);
+
+/// stiffness_torques() for a desired frame at rest (v_d = 0): eq. (4) as written.
+/// @note real-time safe.
+[[nodiscard]] inline LawStatus stiffness_torques(const robot::RobotModel& model,
+                                                 const StiffnessGains& gains,
+                                                 const robot::RobotWorkspace& ws,
+                                                 const JointVector& qdot_rad_s,
+                                                 const Eigen::Isometry3d& T_base_d,
+                                                 StiffnessOutput& out) {
+  return stiffness_torques(model, gains, ws, qdot_rad_s, T_base_d, Vector6::Zero(), out);
+}
 
 /// The whole tick: forward kinematics, Jacobian and gravity on ws at q, then stiffness_torques().
 /// Call once per 5 ms tick with a workspace constructed at configuration time.

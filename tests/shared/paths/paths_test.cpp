@@ -109,9 +109,11 @@ TEST(Path, TimedPolylineInterpolatesOffsetsAndRejectsBadTimes) {
   PathCursor cursor;
   const PathSample s = sample(path, 0.5, cursor);
   EXPECT_NEAR(s.offset_m, 0.02, 1e-15);
+  EXPECT_NEAR(s.offset_rate_m_per_s, -0.02, 1e-15);
   EXPECT_NEAR(s.point.x(), 0.01, 1e-15);
   const PathSample s2 = sample(path, 2.0, cursor);
   EXPECT_NEAR(s2.point.y(), 0.01, 1e-15);
+  EXPECT_EQ(s2.offset_rate_m_per_s, 0.0);
   const double bad_times[] = {0.0, 1.0, 1.0};
   EXPECT_EQ(build_timed_polyline(pts, bad_times, offsets, path), PathError::kBadParameter);
   const double nan_offsets[] = {0.0, std::nan(""), 0.0};
@@ -171,6 +173,14 @@ TEST(OffsetProfile, RampsAndClamps) {
   EXPECT_EQ(p.at(1.0), 0.0);
   EXPECT_NEAR(p.at(3.0), -0.01, 1e-15);
   EXPECT_NEAR(p.at(100.0), -0.06, 1e-15);
+  // Its rate: zero before the delay, the ramp's while ramping, zero once clamped.
+  EXPECT_EQ(p.rate_at(1.0), 0.0);
+  EXPECT_EQ(p.rate_at(3.0), -0.01);
+  EXPECT_EQ(p.rate_at(100.0), 0.0);
+  for (double t = 2.5; t < 9.0; t += 0.37) {
+    const double h = 1e-4;
+    EXPECT_NEAR(p.rate_at(t), (p.at(t + h) - p.at(t - h)) / (2 * h), 1e-9) << "t = " << t;
+  }
 }
 
 // Property test: for random keep-out layouts, every leg of the planned path stays outside every

@@ -159,6 +159,47 @@ TEST(ControllerOutage, ThirtySecondsHoldAtTheSafeOffset) {
   EXPECT_LE(r.max_blend_step_m, m.blend_step_m + 1e-12);
 }
 
+// The damping is taken relative to Σd's velocity along the path (damp_relative_to_path): that
+// velocity is the rate of the planned pose while tracking, and zero whenever the path pauses.
+TEST(ControllerDamping, RelativeToThePathWhileTrackingAtRestOtherwise) {
+  ControllerHarness h(quiet_config());
+  start_tracking(h);
+  const Telemetry* t = &h.last();
+  geo::Vec3 prev_p = t->planned_position_m, prev_v = t->desired_velocity_m_s;
+  double worst = 0.0, slowest = 1.0, fastest = 0.0;
+  for (int i = 0; i < 400; ++i) {
+    if (i % 7 == 0) {
+      ASSERT_EQ(h.offer_snapshot(), OfferStatus::kOk);
+    }
+    ASSERT_EQ(h.tick(), Mode::kTracking);
+    t = &h.last();
+    const geo::Vec3 rate = (t->planned_position_m - prev_p) / 0.005;
+    const geo::Vec3 mid = 0.5 * (prev_v + t->desired_velocity_m_s);
+    worst = std::max(worst, (mid - rate).norm() / rate.norm());
+    slowest = std::min(slowest, t->desired_velocity_m_s.norm());
+    fastest = std::max(fastest, t->desired_velocity_m_s.norm());
+    prev_p = t->planned_position_m;
+    prev_v = t->desired_velocity_m_s;
+  }
+  EXPECT_LT(worst, 0.02) << "v_d against the difference quotient of the planned Σd";
+  // 2 cm/s on the canonical circle of 2.5 cm is (R + d) sin(s/R) / s · 2 cm/s at the tool.
+  const double tool_speed = 0.13 * std::sin(0.25) / 0.025 * 0.02;
+  EXPECT_NEAR(slowest, tool_speed, 0.03 * tool_speed);
+  EXPECT_NEAR(fastest, tool_speed, 0.03 * tool_speed);
+
+  // No snapshots: STALE pauses the path, and Σd rests.
+  h.run(0.5);
+  ASSERT_EQ(h.controller->mode(), Mode::kStale);
+  EXPECT_EQ(h.last().desired_velocity_m_s, geo::Vec3::Zero());
+
+  // Switched off, the damping acts on the tool's absolute velocity again.
+  ControllerConfig absolute = quiet_config();
+  absolute.damp_relative_to_path = false;
+  ControllerHarness a(absolute);
+  start_tracking(a);
+  EXPECT_EQ(a.last().desired_velocity_m_s, geo::Vec3::Zero());
+}
+
 TEST(ControllerSafety, DesiredPoseIsClampedIntoTheWorkspaceBox) {
   ControllerConfig c = quiet_config();
   c.safety.workspace_max_m[2] = 0.19;  // the track runs at z ≈ 0.21

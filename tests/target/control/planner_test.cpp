@@ -82,6 +82,50 @@ TEST_F(PlannerTest, GroupAFollowsTheCanonicalXAxisAndGroupBThePrincipalTangent) 
   EXPECT_NEAR(spun.desired.rotation.col(0).dot(out.desired.rotation.col(1)), 1.0, 1e-9);
 }
 
+// Plan::velocity and Plan::angular_velocity against central differences of the planned pose
+// on the same snapshot, while the offset also ramps: ṗ_d = T_p ḃ + ḋ n + d ṅ and ż = ω × z.
+TEST_F(PlannerTest, TheTwistIsTheTimeDerivativeOfThePlannedPose) {
+  task.offset.rate_m_per_s = -0.004;  // the ramp adds ḋ n; d stays near +3 cm
+  const double h = 1e-6;
+  int compared = 0;
+  double worst_v = 0.0, worst_w = 0.0, worst_speed = 0.0;
+  for (double t = 0.01; t < task.path.duration_s; t += 0.0173) {
+    Plan at, before, after;
+    PlannerState s0, s1, s2;
+    ASSERT_EQ(plan(patch->view(), task, t, s0, at), PlanStatus::kOk);
+    ASSERT_EQ(plan(patch->view(), task, t - h, s1, before), PlanStatus::kOk);
+    ASSERT_EQ(plan(patch->view(), task, t + h, s2, after), PlanStatus::kOk);
+    // The map is smooth inside a triangle only: compare where the three samples share one.
+    if (before.triangle != at.triangle || after.triangle != at.triangle) continue;
+    ++compared;
+    const geo::Vec3 v_fd = (after.desired.position - before.desired.position) / (2 * h);
+    worst_v = std::max(worst_v, (at.velocity - v_fd).norm() / v_fd.norm());
+    const geo::Vec3 z = at.desired.rotation.col(2);
+    const geo::Vec3 z_fd = (after.desired.rotation.col(2) - before.desired.rotation.col(2)) / (2 * h);
+    worst_w = std::max(worst_w, (at.angular_velocity.cross(z) - z_fd).norm());
+    EXPECT_NEAR(at.angular_velocity.dot(z), 0.0, 1e-12) << "no turn about the tool axis";
+    // On the sphere the tool's tangential speed is (R + d) sin(s/R) |u̇| / s, s = 2.5 cm.
+    const double d = at.offset_m, s = 0.025;
+    const double tangential = (kR + d) * std::sin(s / kR) * 0.025 / s;
+    const geo::Vec3 radial = (at.desired.position - kC).normalized();
+    const geo::Vec3 v_t = at.velocity - at.velocity.dot(radial) * radial;
+    worst_speed = std::max(worst_speed, std::abs(v_t.norm() - tangential) / tangential);
+  }
+  EXPECT_GE(compared, 40);
+  EXPECT_LT(worst_v, 1e-4);  // relative: the difference quotient's own error is ~1e-7
+  EXPECT_LT(worst_w, 1e-4);  // rad/s, against |ω| ≈ 0.25 · 0.25 rad/s
+  EXPECT_LT(worst_speed, 0.03) << "flat 4 mm triangles against the exact sphere";
+}
+
+TEST_F(PlannerTest, AClampedPointHasNoTwist) {
+  ASSERT_EQ(paths::build_circle({0, 0}, 0.08, 0.05, 0.0, false, 0.0, task.path),
+            paths::PathError::kOk);
+  Plan out;
+  ASSERT_EQ(plan(patch->view(), task, 0.1, state, out), PlanStatus::kOutsidePatch);
+  EXPECT_EQ(out.velocity, geo::Vec3::Zero());
+  EXPECT_EQ(out.angular_velocity, geo::Vec3::Zero());
+}
+
 TEST_F(PlannerTest, NegativeOffsetPressesBelowTheSurface) {
   task.offset.start_m = -0.05;  // path offset 0.03 + profile −0.05 = −0.02
   Plan out;

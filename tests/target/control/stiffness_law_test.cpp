@@ -405,6 +405,42 @@ TEST_F(StiffnessOnArm, TorquesAreJacobianTransposeOfTheWrenchPlusGravity) {
   }
 }
 
+TEST_F(StiffnessOnArm, DampingIsRelativeToTheDesiredTwist) {
+  robot::RobotWorkspace ws(model_);
+  const StiffnessGains g = anisotropic_gains();
+  std::mt19937 rng(29);
+  std::normal_distribution<double> unit(0.0, 1.0);
+  for (int trial = 0; trial < 50; ++trial) {
+    const robot::JointVector q = test::random_joints(model_, rng);
+    const robot::JointVector qdot = test::random_joints(model_, rng);
+    const Eigen::Isometry3d T_d = random_pose(rng, 0.3);
+    StiffnessOutput at_rest, moving, matched;
+    ASSERT_EQ(compute_stiffness_torques(model_, g, q, qdot, T_d, ws, at_rest), LawStatus::kOk);
+    Vector6 v_d;
+    for (Eigen::Index i = 0; i < 6; ++i) v_d[i] = 0.1 * unit(rng);
+    ASSERT_EQ(stiffness_torques(model_, g, ws, qdot, T_d, v_d, moving), LawStatus::kOk);
+    // −K_D (v_e − v_d) = −K_D v_e + K_D v_d: the at-rest damping plus the damping of −v_d.
+    const Vector6 expected = at_rest.h_damping_base - damping_wrench(g, T_d.linear(), v_d);
+    EXPECT_NEAR((moving.h_damping_base - expected).norm(), 0.0, 1e-12);
+    EXPECT_TRUE(moving.h_elastic_base == at_rest.h_elastic_base);
+    const robot::JointVector tau =
+        ws.J_base_tool.transpose() * (moving.h_elastic_base + expected) + ws.tau_gravity_nm;
+    EXPECT_NEAR((moving.tau_nm - tau).norm(), 0.0, 1e-9);
+    // A tool moving with Σd feels no damping at all.
+    ASSERT_EQ(stiffness_torques(model_, g, ws, qdot, T_d, ws.J_base_tool * qdot, matched),
+              LawStatus::kOk);
+    EXPECT_NEAR(matched.h_damping_base.norm(), 0.0, 1e-12);
+  }
+  // A non-finite desired twist is refused with zero torques.
+  Vector6 bad = Vector6::Zero();
+  bad[4] = std::numeric_limits<double>::infinity();
+  StiffnessOutput out;
+  EXPECT_EQ(stiffness_torques(model_, g, ws, test::random_joints(model_, rng),
+                              Eigen::Isometry3d::Identity(), bad, out),
+            LawStatus::kNonFiniteInput);
+  EXPECT_EQ(out.tau_nm.norm(), 0.0);
+}
+
 TEST_F(StiffnessOnArm, TorquesAreFiniteAtSingularConfigurationsAndHalfTurns) {
   const StiffnessGains g = anisotropic_gains();
   robot::RobotWorkspace ws(model_);

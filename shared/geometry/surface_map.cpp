@@ -10,6 +10,40 @@ Vec3 surface_position(const PatchView& v, TriangleIndex k, const Vec3& b) {
   return b[0] * p[t[0]] + b[1] * p[t[1]] + b[2] * p[t[2]];
 }
 
+namespace {
+
+constexpr double kPhongShape = 0.5;  // cancels the sagitta to second order (see the header)
+
+}  // namespace
+
+Vec3 curved_surface_position(const PatchView& v, TriangleIndex k, const Vec3& b) {
+  const Triangle& t = v.triangle(k);
+  const auto& p = v.state->position;
+  const auto& n = v.state->normal;
+  const Vec3 flat = b[0] * p[t[0]] + b[1] * p[t[1]] + b[2] * p[t[2]];
+  // Σ bᵢ πᵢ(flat) − flat = −Σ bᵢ ((flat − pᵢ)·nᵢ) nᵢ.
+  Vec3 lift = Vec3::Zero();
+  for (int i = 0; i < 3; ++i) {
+    const auto vi = t[static_cast<std::size_t>(i)];
+    lift -= b[i] * (flat - p[vi]).dot(n[vi]) * n[vi];
+  }
+  return flat + kPhongShape * lift;
+}
+
+Vec3 curved_surface_rate(const PatchView& v, TriangleIndex k, const Vec3& b, const Vec3& b_rate) {
+  const Triangle& t = v.triangle(k);
+  const auto& p = v.state->position;
+  const auto& n = v.state->normal;
+  const Vec3 flat = b[0] * p[t[0]] + b[1] * p[t[1]] + b[2] * p[t[2]];
+  const Vec3 d_flat = b_rate[0] * p[t[0]] + b_rate[1] * p[t[1]] + b_rate[2] * p[t[2]];
+  Vec3 d_lift = Vec3::Zero();
+  for (int i = 0; i < 3; ++i) {
+    const auto vi = t[static_cast<std::size_t>(i)];
+    d_lift -= (b_rate[i] * (flat - p[vi]).dot(n[vi]) + b[i] * d_flat.dot(n[vi])) * n[vi];
+  }
+  return d_flat + kPhongShape * d_lift;
+}
+
 Vec3 face_normal(const PatchView& v, TriangleIndex k) {
   const Triangle& t = v.triangle(k);
   const auto& p = v.state->position;

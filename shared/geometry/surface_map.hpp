@@ -45,6 +45,20 @@ struct PatchView {
 /// Physical point Σ bᵢ pᵢ of triangle k — eq. (7) written with the barycentrics of eq. (6).
 [[nodiscard]] Vec3 surface_position(const PatchView& view, TriangleIndex k, const Vec3& bary);
 
+/// Curved (Phong-tessellated) point of triangle k: the flat point p = Σ bᵢ pᵢ moved by ½ of the
+/// way to Σ bᵢ πᵢ(p), where πᵢ projects onto vertex i's tangent plane (Boubekeur and Alexa 2008,
+/// shape factor ½). With vertex normals of a smooth surface this cancels the flat triangle's
+/// leading-order sagitta (κ L²/8 at an edge's midpoint): a point on a sphere of radius R lies at
+/// R + O(L⁴/R³) instead of R − O(L²/R). At the vertices and along the edges it depends only on
+/// that vertex's or edge's data, so neighbouring triangles meet without a gap.
+[[nodiscard]] Vec3 curved_surface_position(const PatchView& view, TriangleIndex k,
+                                           const Vec3& bary);
+
+/// d curved_surface_position for barycentric rates ḃ (Σ ḃᵢ = 0): with dp = Σ ḃᵢ pᵢ,
+/// dp − ½ Σ bᵢ (dp·nᵢ) nᵢ + ½ Σ ḃᵢ πᵢ(p).
+[[nodiscard]] Vec3 curved_surface_rate(const PatchView& view, TriangleIndex k, const Vec3& bary,
+                                       const Vec3& bary_rate);
+
 /// Shaded normal: normalise(Σ bᵢ nᵢ). On an edge the opposite coordinate is 0, so only the
 /// shared vertices contribute and the normal is continuous across the edge. Falls back to the
 /// face normal if the blend vanishes (opposite vertex normals).

@@ -124,6 +124,10 @@ void bind(config::Section& s, ControllerConfig& c) {
             "TRACKING: damp the tool's velocity relative to the path's, -K_D (v_e - v_d), so a "
             "moving desired pose is followed without lag; false damps the absolute velocity, "
             "-K_D v_e (the desired pose at rest is the same either way)");
+  s.boolean("curved_surface", c.curved_surface,
+            "plan on the snapshot's surface curved through its vertex normals (Phong "
+            "tessellation, shape 1/2), which removes the flat triangles' sagitta; false: the flat "
+            "triangles of eq. (7)");
   s.table(
       "modes", [&](config::Section& t) { bind(t, c.modes); },
       "mode thresholds and the behaviour in each mode");
@@ -473,7 +477,9 @@ void Controller::update_mode(std::int64_t now_ns) {
 bool Controller::plan_desired(Plan& plan_out) {
   if (topo_ == nullptr || snap_ == nullptr || task_ == nullptr) return false;
   const geo::PatchView view{&topo_->topology, &topo_->index, &snap_->state, &snap_->dcs_grid};
-  const PlanStatus st = plan(view, *task_, path_time_s_, planner_, plan_out);
+  PlanOptions options;
+  options.curved_surface = config_.curved_surface;
+  const PlanStatus st = plan(view, *task_, path_time_s_, planner_, plan_out, options);
   if (st == PlanStatus::kOutsidePatch) ++counters_.planner_outside;
   if (st != PlanStatus::kOk && st != PlanStatus::kOutsidePatch) {
     ++counters_.planner_failures;

@@ -124,6 +124,8 @@ struct ControllerConfig {
   /// TRACKING: damp the tool's velocity relative to the path's (−K_D (v_e − v_d), v_d from
   /// Plan::velocity) rather than its absolute velocity, which trails a moving Σd by K_t⁻¹ K_D v_d.
   bool damp_relative_to_path = true;
+  /// Plan on the Phong-curved surface of the snapshot's vertex normals (PlanOptions).
+  bool curved_surface = true;
   ModeConfig modes;
   SafetyConfig safety;
   StiffnessGains gains;  ///< used until a task brings its own (set_task)

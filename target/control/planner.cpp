@@ -71,7 +71,7 @@ std::string validate(const Task& task) {
 }
 
 PlanStatus plan(const geo::PatchView& view, const Task& task, double t_s, PlannerState& state,
-                Plan& out) {
+                Plan& out, const PlanOptions& options) {
   if (view.topology == nullptr || view.index == nullptr || view.state == nullptr ||
       view.dcs_grid == nullptr)
     return PlanStatus::kNoPatch;
@@ -83,7 +83,9 @@ PlanStatus plan(const geo::PatchView& view, const Task& task, double t_s, Planne
   const geo::Location loc = geo::locate(view.canonical(task.space), s.point, state.hint);
   if (loc.triangle == geo::kNoTriangle) return PlanStatus::kNoPatch;
   const geo::Vec3 n = geo::shaded_normal(view, loc.triangle, loc.bary);
-  const geo::Vec3 r = geo::surface_position(view, loc.triangle, loc.bary);
+  const geo::Vec3 r = options.curved_surface
+                           ? geo::curved_surface_position(view, loc.triangle, loc.bary)
+                           : geo::surface_position(view, loc.triangle, loc.bary);
   const geo::Vec3 tangent = geo::physical_tangent(view, task.space, loc.triangle, task.group);
   const geo::Mat3 R = geo::tool_rotation(n, tangent, task.spin_rad);
   const geo::Vec3 p = r + offset * n;
@@ -96,7 +98,10 @@ PlanStatus plan(const geo::PatchView& view, const Task& task, double t_s, Planne
     const geo::Vec3 b_rate = geo::barycentric_rate(view, task.space, loc.triangle, s.velocity);
     const geo::Vec3 n_rate = geo::shaded_normal_rate(view, loc.triangle, loc.bary, b_rate);
     const double offset_rate = s.offset_rate_m_per_s + task.offset.rate_at(t_s);
-    v = geo::surface_vector(view, loc.triangle, b_rate) + offset_rate * n + offset * n_rate;
+    const geo::Vec3 surface_rate =
+        options.curved_surface ? geo::curved_surface_rate(view, loc.triangle, loc.bary, b_rate)
+                               : geo::surface_vector(view, loc.triangle, b_rate);
+    v = surface_rate + offset_rate * n + offset * n_rate;
     w = n.cross(n_rate);
     if (!v.allFinite() || !w.allFinite()) {
       v.setZero();

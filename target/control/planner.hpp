@@ -61,7 +61,7 @@ struct Plan {
   geo::Vec3 velocity = geo::Vec3::Zero();          ///< [m/s], base frame
   geo::Vec3 angular_velocity = geo::Vec3::Zero();  ///< [rad/s], base frame
   geo::Vec2 canonical = geo::Vec2::Zero();      ///< p(t) in the task's space (before clamping)
-  geo::Vec3 surface_point = geo::Vec3::Zero();  ///< the mapped point on the surface
+  geo::Vec3 surface_point = geo::Vec3::Zero();  ///< the mapped point on the (curved) surface
   geo::Vec3 normal = geo::Vec3::UnitZ();        ///< shaded unit outward normal
   double offset_m = 0.0;                        ///< total normal offset used
   geo::TriangleIndex triangle = geo::kNoTriangle;
@@ -69,10 +69,17 @@ struct Plan {
   bool path_finished = false;  ///< a non-looping path is past its end (point held at the end)
 };
 
+/// How the planner reads the snapshot's surface.
+struct PlanOptions {
+  /// The physical point on the Phong-curved triangle (geo::curved_surface_position) rather than
+  /// the flat one of eq. (7), Σ bᵢ pᵢ, which lies inside a convex surface by the sagitta.
+  bool curved_surface = true;
+};
+
 /// Plans Σd at path time `t_s` [s] on the patch `view` (complete and validated).
 /// kOk and kOutsidePatch fill `out`; other statuses leave it unchanged.
 /// @note real-time safe
 [[nodiscard]] PlanStatus plan(const geo::PatchView& view, const Task& task, double t_s,
-                              PlannerState& state, Plan& out);
+                              PlannerState& state, Plan& out, const PlanOptions& options = {});
 
 }  // namespace imp::control

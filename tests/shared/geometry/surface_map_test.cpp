@@ -130,6 +130,8 @@ TEST_F(SurfaceMap, PositionAndShadedNormalAreContinuousAcrossEverySharedEdge) {
                                      surface_position(v_, m, bm / bm.sum())).norm());
         worst_n = std::max(worst_n, (shaded_normal(v_, k_idx, bk / bk.sum()) -
                                      shaded_normal(v_, m, bm / bm.sum())).norm());
+        worst_p = std::max(worst_p, (curved_surface_position(v_, k_idx, bk / bk.sum()) -
+                                     curved_surface_position(v_, m, bm / bm.sum())).norm());
       }
     }
   }
@@ -216,6 +218,61 @@ TEST(SphereCap, CanonicalCircleMapsToGeodesicCircleWithinTheDiscretisationError)
               worst, bound, h);
   EXPECT_LE(worst, bound) << "max edge " << h;
   EXPECT_GT(worst, 0.0);  // the mesh is not the sphere: a zero error would mean a broken test
+}
+
+// The Phong-curved point against the exact sphere: the flat triangle's sagitta (of order h²/8R)
+// drops to fourth order, the vertices stay where they are, and its rate is its derivative.
+TEST(SphereCap, TheCurvedSurfaceRemovesTheSagitta) {
+  const double R = 0.10;
+  const Vec3 c(0.26, 0.025, 0.08);
+  double h = 0;
+  auto cap = test::make_sphere_cap_patch(R, 0.045, 0.012, c, &h);  // coarse: 12 mm edges
+  const PatchView v = cap->view();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  double flat_worst = 0, curved_worst = 0, flat_mean = 0, curved_mean = 0, rate_worst = 0;
+  int n = 0;
+  for (std::uint32_t k = 0; k < cap->topology.triangle_count; ++k) {
+    const auto kk = static_cast<TriangleIndex>(k);
+    for (int i = 0; i < 3; ++i) {  // the vertices are interpolated exactly
+      Vec3 corner = Vec3::Zero();
+      corner[i] = 1.0;
+      EXPECT_LE((curved_surface_position(v, kk, corner) -
+                 cap->state.position[cap->topology.triangles[k][static_cast<std::size_t>(i)]])
+                    .norm(),
+                1e-15);
+    }
+    for (int j = 0; j < 20; ++j, ++n) {
+      double b1 = u(rng), b2 = u(rng);
+      if (b1 + b2 > 1) {
+        b1 = 1 - b1;
+        b2 = 1 - b2;
+      }
+      const Vec3 b(b1, b2, 1 - b1 - b2);
+      const double flat = (surface_position(v, kk, b) - c).norm() - R;
+      const double curved = (curved_surface_position(v, kk, b) - c).norm() - R;
+      flat_worst = std::max(flat_worst, std::abs(flat));
+      curved_worst = std::max(curved_worst, std::abs(curved));
+      flat_mean += flat;
+      curved_mean += curved;
+      // The rate against a central difference along a random barycentric direction.
+      const Vec3 db(u(rng) - 0.5, u(rng) - 0.5, 0.0);
+      const Vec3 rate(db[0], db[1], -db[0] - db[1]);
+      const double e = 1e-6;
+      const Vec3 fd = (curved_surface_position(v, kk, b + e * rate) -
+                       curved_surface_position(v, kk, b - e * rate)) / (2 * e);
+      rate_worst = std::max(rate_worst, (curved_surface_rate(v, kk, b, rate) - fd).norm() /
+                                            (fd.norm() + 1e-12));
+    }
+  }
+  flat_mean /= n;
+  curved_mean /= n;
+  std::printf("12 mm edges on R = 10 cm: flat radius error worst %.3g m mean %.3g m; curved worst "
+              "%.3g m mean %.3g m\n", flat_worst, flat_mean, curved_worst, curved_mean);
+  EXPECT_LT(flat_mean, -h * h / (20 * R)) << "the flat triangles lie inside the sphere";
+  EXPECT_LT(curved_worst, flat_worst / 20);
+  EXPECT_LT(std::abs(curved_mean), std::abs(flat_mean) / 20);
+  EXPECT_LT(rate_worst, 1e-6);
 }
 
 }  // namespace

@@ -61,6 +61,23 @@ TEST_F(PlannerTest, CirclePosesLieAtTheOffsetAboveTheExactSphere) {
   EXPECT_GE(walks, ticks - 2);   // the walk from last tick's triangle answers
 }
 
+TEST_F(PlannerTest, TheCurvedSurfaceOptionPlansOnThePhongSurfaceAndFlatOnEquationSeven) {
+  double flat_worst = 0, curved_worst = 0;
+  PlannerState flat_state;
+  const PlanOptions flat{.curved_surface = false};
+  for (double t = 0.0; t < task.path.duration_s; t += 0.005) {
+    Plan c, f;
+    ASSERT_EQ(plan(patch->view(), task, t, state, c), PlanStatus::kOk);
+    ASSERT_EQ(plan(patch->view(), task, t, flat_state, f, flat), PlanStatus::kOk);
+    ASSERT_EQ(c.triangle, f.triangle);
+    flat_worst = std::max(flat_worst, std::abs((f.desired.position - kC).norm() - (kR + 0.03)));
+    curved_worst =
+        std::max(curved_worst, std::abs((c.desired.position - kC).norm() - (kR + 0.03)));
+  }
+  EXPECT_GT(flat_worst, 5e-6);  // 4 mm triangles: a sagitta of ~2e-5 m
+  EXPECT_LT(curved_worst, flat_worst / 10);
+}
+
 TEST_F(PlannerTest, GroupAFollowsTheCanonicalXAxisAndGroupBThePrincipalTangent) {
   Plan out;
   ASSERT_EQ(plan(patch->view(), task, 0.0, state, out), PlanStatus::kOk);

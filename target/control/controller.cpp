@@ -128,6 +128,16 @@ void bind(config::Section& s, ControllerConfig& c) {
             "plan on the snapshot's surface curved through its vertex normals (Phong "
             "tessellation, shape 1/2), which removes the flat triangles' sagitta; false: the flat "
             "triangles of eq. (7)");
+  s.number("extrapolate_max", c.extrapolate_max_s, {0.0, 1.0}, "s",
+           "latency compensation: predict the surface from the snapshot's capture time to the "
+           "tick, by at most this long, with vertex velocities estimated from consecutive "
+           "snapshots (0: off)");
+  s.number("velocity_smoothing", c.velocity_smoothing, {0.01, 1.0}, "",
+           "weight of the newest snapshot difference in the averaged vertex velocity (1: the "
+           "last difference alone)");
+  s.number("max_surface_speed", c.max_surface_speed_m_s, {0.0, 10.0}, "m/s",
+           "a vertex moving faster than this between snapshots restarts its velocity at zero "
+           "(a tracking jump, not motion)");
   s.table(
       "modes", [&](config::Section& t) { bind(t, c.modes); },
       "mode thresholds and the behaviour in each mode");
@@ -170,6 +180,12 @@ std::string validate(const ControllerConfig& c) {
   if (c.safety.bus_send_fault_ticks < 1)
     e << "controller.safety.bus_send_fault_ticks must be >= 1; ";
   if (!gains_valid(c.gains)) e << "controller.gains: a gain is negative or not finite; ";
+  if (!(c.extrapolate_max_s >= 0.0 && c.extrapolate_max_s <= 1.0))
+    e << "controller.extrapolate_max must be in [0, 1] s; ";
+  if (!(c.velocity_smoothing > 0.0 && c.velocity_smoothing <= 1.0))
+    e << "controller.velocity_smoothing must be in (0, 1]; ";
+  if (!(c.max_surface_speed_m_s >= 0.0 && std::isfinite(c.max_surface_speed_m_s)))
+    e << "controller.max_surface_speed must be >= 0; ";
   return e.str();
 }
 
@@ -207,6 +223,7 @@ Controller::Controller(const ControllerConfig& config, const robot::RobotModel& 
   law_.tau_nm = q_;
   law_.tau_gravity_nm = q_;
   producer_topology_ = std::make_unique<geo::PatchTopology>();
+  velocity_estimate_ = std::make_unique<VelocityEstimate>();
   telemetry_ = std::make_unique<rt::SpscRing<Telemetry, kTelemetryCapacity>>();
   teach_ = std::make_unique<std::array<TeachSample, kMaxTeachSamples>>();
 
@@ -294,10 +311,42 @@ OfferStatus Controller::finish_snapshot_offer(SnapshotSlot& slot) {
     producer_.snapshots_rejected.fetch_add(1, std::memory_order_relaxed);
     return OfferStatus::kIndexFailed;
   }
+  estimate_velocity(slot);
   slot.valid = true;
   snapshot_buffer_.publish();
   producer_.snapshots_accepted.fetch_add(1, std::memory_order_relaxed);
   return OfferStatus::kOk;
+}
+
+void Controller::estimate_velocity(SnapshotSlot& slot) {
+  VelocityEstimate& e = *velocity_estimate_;
+  const std::uint32_t n = slot.state.vertex_count;
+  const double dt_s = 1e-9 * static_cast<double>(slot.capture_time_ns - e.capture_time_ns);
+  // A new session, another vertex count, time going backwards or a gap that made the target
+  // STALE: start over from this snapshot.
+  const bool continues = e.have_previous && e.session_id == slot.session_id &&
+                         e.vertex_count == n && dt_s > 0.0 && dt_s <= config_.modes.stale_after_s;
+  const double w = config_.velocity_smoothing;
+  const double v_max = config_.max_surface_speed_m_s;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const geo::Vec3& p = slot.state.position[i];
+    if (continues) {
+      const geo::Vec3 v = (p - e.previous[i]) / dt_s;
+      e.velocity[i] = v.norm() > v_max         ? geo::Vec3::Zero()
+                      : e.have_velocity ? (w * v + (1.0 - w) * e.velocity[i]).eval()
+                                        : v;
+    } else {
+      e.velocity[i].setZero();
+    }
+    e.previous[i] = p;
+  }
+  e.have_velocity = continues;
+  e.have_previous = true;
+  e.vertex_count = n;
+  e.session_id = slot.session_id;
+  e.capture_time_ns = slot.capture_time_ns;
+  std::copy_n(e.velocity.begin(), n, slot.velocity.begin());
+  slot.has_velocity = continues;
 }
 
 OfferStatus Controller::offer_snapshot(const geo::PatchState& state, std::int64_t capture_time_ns,
@@ -479,6 +528,11 @@ bool Controller::plan_desired(Plan& plan_out) {
   const geo::PatchView view{&topo_->topology, &topo_->index, &snap_->state, &snap_->dcs_grid};
   PlanOptions options;
   options.curved_surface = config_.curved_surface;
+  if (config_.extrapolate_max_s > 0.0 && snap_->has_velocity) {
+    options.vertex_velocity = snap_->velocity.data();
+    options.extrapolate_s =
+        std::clamp(1e-9 * static_cast<double>(snapshot_age_ns_), 0.0, config_.extrapolate_max_s);
+  }
   const PlanStatus st = plan(view, *task_, path_time_s_, planner_, plan_out, options);
   if (st == PlanStatus::kOutsidePatch) ++counters_.planner_outside;
   if (st != PlanStatus::kOk && st != PlanStatus::kOutsidePatch) {

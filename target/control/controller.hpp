@@ -126,6 +126,16 @@ struct ControllerConfig {
   bool damp_relative_to_path = true;
   /// Plan on the Phong-curved surface of the snapshot's vertex normals (PlanOptions).
   bool curved_surface = true;
+  /// Latency compensation: predict the surface from the snapshot's capture time to the tick,
+  /// by at most this long [s], with vertex velocities estimated from consecutive snapshots of
+  /// a session (0: off, plan on the snapshot as captured).
+  double extrapolate_max_s = 0.1;
+  /// Weight of the newest snapshot difference in the exponentially averaged vertex velocity
+  /// (1: the last difference alone).
+  double velocity_smoothing = 0.15;
+  /// A vertex whose snapshot difference is faster than this restarts its velocity at zero
+  /// (a tracking jump, not motion) [m/s].
+  double max_surface_speed_m_s = 0.5;
   ModeConfig modes;
   SafetyConfig safety;
   StiffnessGains gains;  ///< used until a task brings its own (set_task)
@@ -316,7 +326,19 @@ class Controller {
     std::uint64_t session_id = 0;
     std::uint64_t sequence = 0;
     std::int64_t capture_time_ns = 0;
+    std::array<geo::Vec3, geo::kMaxVertices> velocity{};  ///< per vertex [m/s], base frame
+    bool has_velocity = false;  ///< velocity holds an estimate (not the session's first)
     bool valid = false;
+  };
+  /// The producer's running vertex-velocity estimate (ControllerConfig::velocity_smoothing).
+  struct VelocityEstimate {
+    std::array<geo::Vec3, geo::kMaxVertices> previous{};  ///< last accepted positions
+    std::array<geo::Vec3, geo::kMaxVertices> velocity{};
+    std::uint32_t vertex_count = 0;
+    std::uint64_t session_id = 0;
+    std::int64_t capture_time_ns = 0;
+    bool have_previous = false;
+    bool have_velocity = false;
   };
   struct TaskSlot {
     Task task;
@@ -324,6 +346,7 @@ class Controller {
   };
 
   OfferStatus finish_snapshot_offer(SnapshotSlot& slot);
+  void estimate_velocity(SnapshotSlot& slot);
   void take_inputs();
   void apply_request(std::int64_t now_ns);
   void update_mode(std::int64_t now_ns);
@@ -353,6 +376,7 @@ class Controller {
 
   // producer side
   std::unique_ptr<geo::PatchTopology> producer_topology_;
+  std::unique_ptr<VelocityEstimate> velocity_estimate_;
   bool producer_has_topology_ = false;
   struct AtomicProducerCounters {
     std::atomic<std::uint64_t> topologies_accepted{0}, topologies_rejected{0},

@@ -83,9 +83,18 @@ PlanStatus plan(const geo::PatchView& view, const Task& task, double t_s, Planne
   const geo::Location loc = geo::locate(view.canonical(task.space), s.point, state.hint);
   if (loc.triangle == geo::kNoTriangle) return PlanStatus::kNoPatch;
   const geo::Vec3 n = geo::shaded_normal(view, loc.triangle, loc.bary);
-  const geo::Vec3 r = options.curved_surface
+  // The surface's own motion at the point, for the prediction to now (PlanOptions).
+  geo::Vec3 surface_motion = geo::Vec3::Zero();
+  if (options.vertex_velocity != nullptr) {
+    const geo::Triangle& tri = view.triangle(loc.triangle);
+    for (std::size_t i = 0; i < 3; ++i)
+      surface_motion += loc.bary[static_cast<Eigen::Index>(i)] * options.vertex_velocity[tri[i]];
+    if (!surface_motion.allFinite()) surface_motion.setZero();
+  }
+  const geo::Vec3 r = (options.curved_surface
                            ? geo::curved_surface_position(view, loc.triangle, loc.bary)
-                           : geo::surface_position(view, loc.triangle, loc.bary);
+                           : geo::surface_position(view, loc.triangle, loc.bary)) +
+                      options.extrapolate_s * surface_motion;
   const geo::Vec3 tangent = geo::physical_tangent(view, task.space, loc.triangle, task.group);
   const geo::Mat3 R = geo::tool_rotation(n, tangent, task.spin_rad);
   const geo::Vec3 p = r + offset * n;
@@ -101,7 +110,7 @@ PlanStatus plan(const geo::PatchView& view, const Task& task, double t_s, Planne
     const geo::Vec3 surface_rate =
         options.curved_surface ? geo::curved_surface_rate(view, loc.triangle, loc.bary, b_rate)
                                : geo::surface_vector(view, loc.triangle, b_rate);
-    v = surface_rate + offset_rate * n + offset * n_rate;
+    v = surface_rate + offset_rate * n + offset * n_rate + surface_motion;
     w = n.cross(n_rate);
     if (!v.allFinite() || !w.allFinite()) {
       v.setZero();

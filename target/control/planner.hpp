@@ -54,10 +54,10 @@ enum class PlanStatus : std::uint8_t {
 /// One planned point.
 struct Plan {
   geo::Pose desired;                            ///< Σd, base frame
-  /// Σd's twist from the path's progress alone, the surface held as this snapshot has it:
-  /// ṗ_d = T_p ḃ + ḋ n + d ṅ and ω_d = n × ṅ (the turn of the tool axis; the tangent's turn
-  /// about it is left out). Zero when the point is clamped onto the rim or the rate is not
-  /// finite (a canonical triangle degenerate in the task's space).
+  /// Σd's twist from the path's progress, ṗ_d = T_p ḃ + ḋ n + d ṅ and ω_d = n × ṅ (the turn of
+  /// the tool axis; the tangent's turn about it is left out), plus the surface's own velocity
+  /// Σ bᵢ vᵢ when PlanOptions gives vertex velocities. Zero when the point is clamped onto the
+  /// rim or the rate is not finite (a canonical triangle degenerate in the task's space).
   geo::Vec3 velocity = geo::Vec3::Zero();          ///< [m/s], base frame
   geo::Vec3 angular_velocity = geo::Vec3::Zero();  ///< [rad/s], base frame
   geo::Vec2 canonical = geo::Vec2::Zero();      ///< p(t) in the task's space (before clamping)
@@ -74,6 +74,11 @@ struct PlanOptions {
   /// The physical point on the Phong-curved triangle (geo::curved_surface_position) rather than
   /// the flat one of eq. (7), Σ bᵢ pᵢ, which lies inside a convex surface by the sagitta.
   bool curved_surface = true;
+  /// Latency compensation: per-vertex velocities of the snapshot's surface (null: none) and how
+  /// far ahead of its capture to predict it [s]. The point becomes r + extrapolate_s·Σ bᵢ vᵢ and
+  /// the surface's motion Σ bᵢ vᵢ joins Plan::velocity.
+  const geo::Vec3* vertex_velocity = nullptr;
+  double extrapolate_s = 0.0;
 };
 
 /// Plans Σd at path time `t_s` [s] on the patch `view` (complete and validated).

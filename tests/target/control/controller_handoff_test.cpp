@@ -23,6 +23,7 @@ TEST(ControllerHandoff, SnapshotsFromAnotherThreadAreNeverTorn) {
   ControllerConfig config;
   config.modes.stale_after_s = 1e3;  // the virtual clock runs faster than the producer
   config.modes.hold_after_s = 2e3;
+  config.extrapolate_max_s = 0.0;  // plan on each snapshot as offered: its height is the check
   test::ControllerHarness h(config);
   h.patch = test::make_sphere_cap_patch(0.10, 0.03, 0.006, test::kBalloonCenter);
   h.patch->topology.session_id = 1;

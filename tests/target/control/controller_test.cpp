@@ -200,6 +200,88 @@ TEST(ControllerDamping, RelativeToThePathWhileTrackingAtRestOtherwise) {
   EXPECT_EQ(a.last().desired_velocity_m_s, geo::Vec3::Zero());
 }
 
+// Latency compensation: snapshots of a surface rising steadily, each captured 40 ms before it is
+// offered. With the prediction the planned point is where the surface is at the tick; without it,
+// where it was at the capture.
+struct RisingRun {
+  std::vector<geo::Vec3> planned;
+  std::vector<std::int64_t> tick_ns;
+  std::vector<std::int64_t> age_ns;
+};
+
+RisingRun run_rising(const ControllerConfig& config, const geo::Vec3& velocity) {
+  ControllerHarness h(config);
+  start_tracking(h);
+  const std::int64_t t0 = h.now_ns, age = 40 * rt::kNsPerMs;
+  const auto base = h.patch->state.position;
+  RisingRun run;
+  std::int64_t next_snapshot = t0;
+  while (h.now_ns < t0 + 2 * rt::kNsPerSecond) {
+    if (h.now_ns >= next_snapshot) {
+      const double captured_s = 1e-9 * static_cast<double>(h.now_ns - age - t0);
+      for (std::uint32_t v = 0; v < h.patch->state.vertex_count; ++v)
+        h.patch->state.position[v] = base[v] + captured_s * velocity;
+      EXPECT_EQ(h.offer_snapshot(age), OfferStatus::kOk);
+      next_snapshot += kSnapshotPeriodNs;
+    }
+    run.tick_ns.push_back(h.now_ns - t0);
+    EXPECT_EQ(h.tick(), Mode::kTracking);
+    run.planned.push_back(h.last().planned_position_m);
+    run.age_ns.push_back(h.last().snapshot_age_ns);
+  }
+  return run;
+}
+
+TEST(ControllerPrediction, ASteadilyMovingSurfaceIsPlannedWhereItIsAtTheTick) {
+  const geo::Vec3 v(0.0, 0.004, 0.01);  // m/s
+  const RisingRun still = run_rising(quiet_config(), geo::Vec3::Zero());
+  const RisingRun predicted = run_rising(quiet_config(), v);
+  ControllerConfig off = quiet_config();
+  off.extrapolate_max_s = 0.0;
+  const RisingRun as_captured = run_rising(off, v);
+  ASSERT_EQ(still.planned.size(), predicted.planned.size());
+  ASSERT_EQ(still.planned.size(), as_captured.planned.size());
+  double worst_predicted = 0.0, worst_captured = 0.0, mean_lag = 0.0;
+  int n = 0;
+  for (std::size_t k = 20; k < still.planned.size(); ++k, ++n) {  // after two snapshots
+    const double t = 1e-9 * static_cast<double>(still.tick_ns[k]);
+    const double capture = t - 1e-9 * static_cast<double>(as_captured.age_ns[k]);
+    worst_predicted = std::max(
+        worst_predicted, (predicted.planned[k] - still.planned[k] - t * v).norm());
+    worst_captured = std::max(
+        worst_captured, (as_captured.planned[k] - still.planned[k] - capture * v).norm());
+    mean_lag += (t * v - (as_captured.planned[k] - still.planned[k])).norm();
+  }
+  mean_lag /= n;
+  EXPECT_LT(worst_predicted, 1e-9);
+  EXPECT_LT(worst_captured, 1e-9);
+  // What the prediction removes: 40 ms plus on average ~15 ms of snapshot age at 10.8 mm/s.
+  EXPECT_GT(mean_lag, 0.5e-3);
+}
+
+TEST(ControllerPrediction, TheVelocityEstimateRestartsOnAJumpAndOnANewSession) {
+  ControllerHarness h(quiet_config());
+  start_tracking(h);
+  const geo::Vec3 before = h.last().planned_position_m;
+  // A 5 cm jump between two snapshots 33 ms apart is a tracking jump (1.5 m/s, above
+  // max_surface_speed), not motion: nothing is predicted from it. (Taken as motion it would put
+  // the point centimetres off for the next snapshots.)
+  for (std::uint32_t v = 0; v < h.patch->state.vertex_count; ++v)
+    h.patch->state.position[v].z() += 0.05;
+  h.run(0.2, kSnapshotPeriodNs);
+  ASSERT_EQ(h.controller->mode(), Mode::kTracking);
+  EXPECT_NEAR((h.last().planned_position_m - before).z(), 0.05, 1e-5);
+  // A new session starts without a velocity: its first snapshot, 1 mm higher 33 ms after the
+  // last one of the old session (3 cm/s), predicts nothing.
+  h.patch->topology.session_id = 2;
+  h.offer_topology();
+  for (std::uint32_t v = 0; v < h.patch->state.vertex_count; ++v)
+    h.patch->state.position[v].z() += 0.001;
+  ASSERT_EQ(h.offer_snapshot(), OfferStatus::kOk);
+  for (int i = 0; i < 6; ++i) h.tick();  // the snapshot is 30 ms old
+  EXPECT_NEAR((h.last().planned_position_m - before).z(), 0.051, 1e-5);
+}
+
 TEST(ControllerSafety, DesiredPoseIsClampedIntoTheWorkspaceBox) {
   ControllerConfig c = quiet_config();
   c.safety.workspace_max_m[2] = 0.19;  // the track runs at z ≈ 0.21

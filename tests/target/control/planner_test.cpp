@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "shared/paths/path_builders.hpp"
 #include "tests/support/patch_fixtures.hpp"
@@ -132,6 +133,25 @@ TEST_F(PlannerTest, TheTwistIsTheTimeDerivativeOfThePlannedPose) {
   EXPECT_LT(worst_v, 1e-4);  // relative: the difference quotient's own error is ~1e-7
   EXPECT_LT(worst_w, 1e-4);  // rad/s, against |ω| ≈ 0.25 · 0.25 rad/s
   EXPECT_LT(worst_speed, 0.03) << "flat 4 mm triangles against the exact sphere";
+}
+
+TEST_F(PlannerTest, VertexVelocitiesPredictThePointAndJoinItsVelocity) {
+  std::vector<geo::Vec3> velocity(patch->state.vertex_count, geo::Vec3(0.002, -0.001, 0.01));
+  PlanOptions ahead;
+  ahead.vertex_velocity = velocity.data();
+  ahead.extrapolate_s = 0.05;
+  PlannerState s0, s1;
+  Plan now, predicted;
+  ASSERT_EQ(plan(patch->view(), task, 1.3, s0, now), PlanStatus::kOk);
+  ASSERT_EQ(plan(patch->view(), task, 1.3, s1, predicted, ahead), PlanStatus::kOk);
+  EXPECT_NEAR((predicted.desired.position - now.desired.position - 0.05 * velocity[0]).norm(), 0.0,
+              1e-15);
+  EXPECT_NEAR((predicted.velocity - now.velocity - velocity[0]).norm(), 0.0, 1e-15);
+  // A non-finite vertex velocity predicts nothing rather than poisoning the pose.
+  velocity.assign(velocity.size(), geo::Vec3(std::numeric_limits<double>::quiet_NaN(), 0, 0));
+  PlannerState s2;
+  ASSERT_EQ(plan(patch->view(), task, 1.3, s2, predicted, ahead), PlanStatus::kOk);
+  EXPECT_EQ(predicted.desired.position, now.desired.position);
 }
 
 TEST_F(PlannerTest, AClampedPointHasNoTwist) {

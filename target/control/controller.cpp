@@ -135,6 +135,10 @@ void bind(config::Section& s, ControllerConfig& c) {
   s.number("velocity_smoothing", c.velocity_smoothing, {0.01, 1.0}, "",
            "weight of the newest snapshot difference in the averaged vertex velocity (1: the "
            "last difference alone)");
+  s.integer("velocity_spatial_passes", c.velocity_spatial_passes, {0, 100},
+            "passes of averaging each vertex's snapshot difference with the means of its "
+            "triangles before the time average (0: none; each pass reaches about one edge "
+            "further)");
   s.number("max_surface_speed", c.max_surface_speed_m_s, {0.0, 10.0}, "m/s",
            "a vertex moving faster than this between snapshots restarts its velocity at zero "
            "(a tracking jump, not motion)");
@@ -186,6 +190,8 @@ std::string validate(const ControllerConfig& c) {
     e << "controller.velocity_smoothing must be in (0, 1]; ";
   if (!(c.max_surface_speed_m_s >= 0.0 && std::isfinite(c.max_surface_speed_m_s)))
     e << "controller.max_surface_speed must be >= 0; ";
+  if (c.velocity_spatial_passes < 0 || c.velocity_spatial_passes > 100)
+    e << "controller.velocity_spatial_passes must be in [0, 100]; ";
   return e.str();
 }
 
@@ -328,18 +334,34 @@ void Controller::estimate_velocity(SnapshotSlot& slot) {
                          e.vertex_count == n && dt_s > 0.0 && dt_s <= config_.modes.stale_after_s;
   const double w = config_.velocity_smoothing;
   const double v_max = config_.max_surface_speed_m_s;
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const geo::Vec3& p = slot.state.position[i];
-    if (continues) {
-      const geo::Vec3 v = (p - e.previous[i]) / dt_s;
-      e.velocity[i] = v.norm() > v_max         ? geo::Vec3::Zero()
-                      : e.have_velocity ? (w * v + (1.0 - w) * e.velocity[i]).eval()
-                                        : v;
-    } else {
-      e.velocity[i].setZero();
+  if (continues) {
+    for (std::uint32_t i = 0; i < n; ++i) {
+      const geo::Vec3 v = (slot.state.position[i] - e.previous[i]) / dt_s;
+      e.raw[i] = v.norm() > v_max ? geo::Vec3::Zero() : v;
     }
-    e.previous[i] = p;
+    // Deformation is smooth across the surface, tracking noise much less so: average each
+    // vertex's difference with the mean of every triangle it belongs to.
+    const geo::PatchTopology& topo = *producer_topology_;
+    for (std::int64_t pass = 0; pass < config_.velocity_spatial_passes; ++pass) {
+      std::fill_n(e.sum.begin(), n, geo::Vec3::Zero());
+      std::fill_n(e.count.begin(), n, std::uint16_t{0});
+      for (std::uint32_t k = 0; k < topo.triangle_count; ++k) {
+        const geo::Triangle& t = topo.triangles[k];
+        const geo::Vec3 mean = (e.raw[t[0]] + e.raw[t[1]] + e.raw[t[2]]) / 3.0;
+        for (const auto vi : t) {
+          e.sum[vi] += mean;
+          ++e.count[vi];
+        }
+      }
+      for (std::uint32_t i = 0; i < n; ++i)
+        if (e.count[i] > 0) e.raw[i] = e.sum[i] / static_cast<double>(e.count[i]);
+    }
+    for (std::uint32_t i = 0; i < n; ++i)
+      e.velocity[i] = e.have_velocity ? (w * e.raw[i] + (1.0 - w) * e.velocity[i]).eval() : e.raw[i];
+  } else {
+    std::fill_n(e.velocity.begin(), n, geo::Vec3::Zero());
   }
+  std::copy_n(slot.state.position.begin(), n, e.previous.begin());
   e.have_velocity = continues;
   e.have_previous = true;
   e.vertex_count = n;

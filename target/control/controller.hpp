@@ -132,10 +132,14 @@ struct ControllerConfig {
   double extrapolate_max_s = 0.1;
   /// Weight of the newest snapshot difference in the exponentially averaged vertex velocity
   /// (1: the last difference alone).
-  double velocity_smoothing = 0.15;
+  double velocity_smoothing = 0.5;
   /// A vertex whose snapshot difference is faster than this restarts its velocity at zero
   /// (a tracking jump, not motion) [m/s].
   double max_surface_speed_m_s = 0.5;
+  /// Passes of averaging each vertex's snapshot difference with the means of its triangles
+  /// before the time average (0: none). Each pass reaches about one edge further: on the dry
+  /// run's 1.5 cm mesh six passes cover the patch, on a finer mesh they stay local.
+  std::int64_t velocity_spatial_passes = 6;
   ModeConfig modes;
   SafetyConfig safety;
   StiffnessGains gains;  ///< used until a task brings its own (set_task)
@@ -334,6 +338,9 @@ class Controller {
   struct VelocityEstimate {
     std::array<geo::Vec3, geo::kMaxVertices> previous{};  ///< last accepted positions
     std::array<geo::Vec3, geo::kMaxVertices> velocity{};
+    std::array<geo::Vec3, geo::kMaxVertices> raw{};  ///< this difference, then smoothed
+    std::array<geo::Vec3, geo::kMaxVertices> sum{};
+    std::array<std::uint16_t, geo::kMaxVertices> count{};
     std::uint32_t vertex_count = 0;
     std::uint64_t session_id = 0;
     std::int64_t capture_time_ns = 0;

@@ -259,6 +259,32 @@ TEST(ControllerPrediction, ASteadilyMovingSurfaceIsPlannedWhereItIsAtTheTick) {
   EXPECT_GT(mean_lag, 0.5e-3);
 }
 
+// One vertex's jitter in one snapshot is spread over its neighbours before it becomes a velocity:
+// the hover point over that vertex is predicted much less far than from the raw difference.
+double lone_jitter_shift(std::int64_t passes, double extrapolate_max_s) {
+  ControllerConfig c = quiet_config();
+  c.velocity_spatial_passes = passes;
+  c.extrapolate_max_s = extrapolate_max_s;
+  ControllerHarness h(c);
+  h.offer_topology();
+  h.run(1.0, kSnapshotPeriodNs);  // hover over the seed vertex on a still surface
+  const std::uint32_t seed = h.patch->topology.seed_vertex;
+  h.patch->state.position[seed] += 2e-4 * h.patch->state.normal[seed];
+  EXPECT_EQ(h.offer_snapshot(), OfferStatus::kOk);
+  for (int i = 0; i < 6; ++i) h.tick();  // 30 ms after the capture
+  return (h.last().planned_position_m - test::kBalloonCenter).norm();
+}
+
+TEST(ControllerPrediction, AVertexsLoneJitterIsSharedWithItsNeighbours) {
+  const double as_captured = lone_jitter_shift(6, 0.0);
+  const double raw = lone_jitter_shift(0, 0.1) - as_captured;
+  const double smoothed = lone_jitter_shift(6, 0.1) - as_captured;
+  // Raw: ½ · 0.2 mm / 33 ms · 30 ms ≈ 0.09 mm ahead of the captured surface.
+  EXPECT_NEAR(raw, 0.5 * 2e-4 / 0.0333 * 0.030, 1e-5);
+  EXPECT_GT(smoothed, 0.0);
+  EXPECT_LT(smoothed, 0.25 * raw);
+}
+
 TEST(ControllerPrediction, TheVelocityEstimateRestartsOnAJumpAndOnANewSession) {
   ControllerHarness h(quiet_config());
   start_tracking(h);

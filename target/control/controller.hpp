@@ -132,7 +132,7 @@ struct ControllerConfig {
   double extrapolate_max_s = 0.1;
   /// Weight of the newest snapshot difference in the exponentially averaged vertex velocity
   /// (1: the last difference alone).
-  double velocity_smoothing = 0.5;
+  double velocity_smoothing = 0.15;
   /// A vertex whose snapshot difference is faster than this restarts its velocity at zero
   /// (a tracking jump, not motion) [m/s].
   double max_surface_speed_m_s = 0.5;

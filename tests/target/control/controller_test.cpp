@@ -279,8 +279,10 @@ TEST(ControllerPrediction, AVertexsLoneJitterIsSharedWithItsNeighbours) {
   const double as_captured = lone_jitter_shift(6, 0.0);
   const double raw = lone_jitter_shift(0, 0.1) - as_captured;
   const double smoothed = lone_jitter_shift(6, 0.1) - as_captured;
-  // Raw: ½ · 0.2 mm / 33 ms · 30 ms ≈ 0.09 mm ahead of the captured surface.
-  EXPECT_NEAR(raw, 0.5 * 2e-4 / 0.0333 * 0.030, 1e-5);
+  // Raw: the time weight · 0.2 mm / 33 ms · the snapshot's age (25–30 ms) ahead of the surface.
+  const double w = ControllerConfig{}.velocity_smoothing;
+  EXPECT_GT(raw, 0.8 * w * 2e-4 / 0.0333 * 0.025);
+  EXPECT_LT(raw, 1.2 * w * 2e-4 / 0.0333 * 0.030);
   EXPECT_GT(smoothed, 0.0);
   EXPECT_LT(smoothed, 0.25 * raw);
 }

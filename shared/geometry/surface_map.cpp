@@ -14,13 +14,20 @@ namespace {
 
 constexpr double kPhongShape = 0.5;  // cancels the sagitta to second order (see the header)
 
+// Σ bᵢ nᵢ of triangle k, not normalised (shaded_normal and its rate).
+Vec3 normal_blend(const PatchView& v, TriangleIndex k, const Vec3& b) {
+  const Triangle& t = v.triangle(k);
+  const auto& n = v.state->normal;
+  return b[0] * n[t[0]] + b[1] * n[t[1]] + b[2] * n[t[2]];
+}
+
 }  // namespace
 
 Vec3 curved_surface_position(const PatchView& v, TriangleIndex k, const Vec3& b) {
   const Triangle& t = v.triangle(k);
   const auto& p = v.state->position;
   const auto& n = v.state->normal;
-  const Vec3 flat = b[0] * p[t[0]] + b[1] * p[t[1]] + b[2] * p[t[2]];
+  const Vec3 flat = surface_position(v, k, b);
   // Σ bᵢ πᵢ(flat) − flat = −Σ bᵢ ((flat − pᵢ)·nᵢ) nᵢ.
   Vec3 lift = Vec3::Zero();
   for (int i = 0; i < 3; ++i) {
@@ -34,8 +41,8 @@ Vec3 curved_surface_rate(const PatchView& v, TriangleIndex k, const Vec3& b, con
   const Triangle& t = v.triangle(k);
   const auto& p = v.state->position;
   const auto& n = v.state->normal;
-  const Vec3 flat = b[0] * p[t[0]] + b[1] * p[t[1]] + b[2] * p[t[2]];
-  const Vec3 d_flat = b_rate[0] * p[t[0]] + b_rate[1] * p[t[1]] + b_rate[2] * p[t[2]];
+  const Vec3 flat = surface_position(v, k, b);
+  const Vec3 d_flat = surface_vector(v, k, b_rate);
   Vec3 d_lift = Vec3::Zero();
   for (int i = 0; i < 3; ++i) {
     const auto vi = t[static_cast<std::size_t>(i)];
@@ -51,22 +58,18 @@ Vec3 face_normal(const PatchView& v, TriangleIndex k) {
 }
 
 Vec3 shaded_normal(const PatchView& v, TriangleIndex k, const Vec3& b) {
-  const Triangle& t = v.triangle(k);
-  const auto& n = v.state->normal;
-  const Vec3 blend = b[0] * n[t[0]] + b[1] * n[t[1]] + b[2] * n[t[2]];
+  const Vec3 blend = normal_blend(v, k, b);
   const double len = blend.norm();
   if (len < 1e-9) return face_normal(v, k);
   return blend / len;
 }
 
 Vec3 shaded_normal_rate(const PatchView& v, TriangleIndex k, const Vec3& b, const Vec3& b_rate) {
-  const Triangle& t = v.triangle(k);
-  const auto& n = v.state->normal;
-  const Vec3 blend = b[0] * n[t[0]] + b[1] * n[t[1]] + b[2] * n[t[2]];
+  const Vec3 blend = normal_blend(v, k, b);
   const double len = blend.norm();
   if (len < 1e-9) return Vec3::Zero();
   const Vec3 unit = blend / len;
-  const Vec3 blend_rate = b_rate[0] * n[t[0]] + b_rate[1] * n[t[1]] + b_rate[2] * n[t[2]];
+  const Vec3 blend_rate = normal_blend(v, k, b_rate);
   return (blend_rate - unit.dot(blend_rate) * unit) / len;
 }
 

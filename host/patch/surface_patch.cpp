@@ -509,4 +509,17 @@ double SurfacePatch::visible_fraction(std::span<const std::uint8_t> surface_visi
   return static_cast<double>(visible) / static_cast<double>(surface_vertex_.size());
 }
 
+double dcs_rotation_rad(const geo::PatchTopology& topology, const geo::PatchState& state) {
+  if (topology.vertex_count != state.vertex_count) return 0.0;
+  double sin_sum = 0.0;
+  double cos_sum = 0.0;
+  for (std::uint32_t v = 0; v < topology.vertex_count; ++v) {
+    const geo::Vec2& a = topology.uv_scs[v];
+    const geo::Vec2& b = state.uv_dcs[v];
+    cos_sum += a.dot(b);
+    sin_sum += a.x() * b.y() - a.y() * b.x();
+  }
+  return std::atan2(sin_sum, cos_sum);
+}
+
 }  // namespace imp::host

@@ -131,4 +131,12 @@ class SurfacePatch {
   Eigen::Vector3d seed_axis_ = Eigen::Vector3d::UnitX();
 };
 
+/// How far a frame's DCS has turned about the seed against the SCS: the angle of the best-fit
+/// 2-D rotation (Procrustes about the seed, where both maps have uv = 0) taking every patch
+/// vertex's SCS (u, v) onto its DCS (u, v) [rad, (−π, π]]. A uniform scaling of the map (the
+/// breathing object's geodesic distances) does not change it. 0 for an empty patch or
+/// mismatched vertex counts. Allocation-free.
+[[nodiscard]] double dcs_rotation_rad(const geo::PatchTopology& topology,
+                                      const geo::PatchState& state);
+
 }  // namespace imp::host

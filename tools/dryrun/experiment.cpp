@@ -8,6 +8,7 @@
 #include <span>
 #include <stdexcept>
 
+#include "host/patch/surface_patch.hpp"
 #include "host/pipeline/snapshot_file.hpp"
 #include "shared/paths/path.hpp"
 #include "target/bus/joint_bus.hpp"
@@ -133,6 +134,14 @@ class HostSide final : public sim::FrameSink {
         if (patch_n[0] > 0) ++patch_frames_with_occluded;
       }
     }
+    if (out.topology != nullptr) {
+      session_topology_ = std::make_unique<geo::PatchTopology>(*out.topology);
+    }
+    if (out.state != nullptr && session_topology_ != nullptr &&
+        frame.capture_time_ns >= 1'000'000'000) {
+      const double turn = std::abs(host::dcs_rotation_rad(*session_topology_, *out.state));
+      dcs_rotation_worst = std::max(dcs_rotation_worst, turn);
+    }
     if (options_.baselines) {
       if (front_.ok) dvpo_cloud = front_.cloud;
       baseline_front_->front(free_frame_, free_front_);
@@ -173,6 +182,7 @@ class HostSide final : public sim::FrameSink {
   eval::StatsAccumulator dome_visible, dome_occluded;  ///< tracker radial errors [m]
   double patch_visible_worst = 0.0, patch_occluded_worst = 0.0;  ///< worst frame RMS [m]
   std::size_t patch_frames_with_occluded = 0;
+  double dcs_rotation_worst = 0.0;  ///< largest |DCS turn against the SCS| after 1 s [rad]
   static constexpr double kPatchPolarRad = 0.35;
 
  private:
@@ -186,6 +196,7 @@ class HostSide final : public sim::FrameSink {
   sim::FrameGroundTruth free_truth_;
   host::FrontResult front_, free_front_;
   Eigen::Vector3d centre_;
+  std::unique_ptr<geo::PatchTopology> session_topology_;  ///< the current session's, for its SCS
 };
 
 /// Uniform inflation: a material point keeps its direction from the centre, so the SCS point
@@ -453,6 +464,7 @@ ExperimentResult run_experiment(const sim::Scenario& scenario, const control::Ta
   result.tracking_error_visible_m = host.dome_visible.stats();
   result.tracking_error_occluded_m = host.dome_occluded.stats();
   result.patch_visible_worst_frame_rms_m = host.patch_visible_worst;
+  result.dcs_rotation_worst_rad = host.dcs_rotation_worst;
   result.patch_occluded_worst_frame_rms_m = host.patch_occluded_worst;
   result.patch_frames_with_occluded = host.patch_frames_with_occluded;
   if (options.demonstration != nullptr) {

@@ -107,6 +107,9 @@ struct ExperimentResult {
   /// R = 10 cm) per frame: the worst frame's RMS after the first second, visible and occluded.
   double patch_visible_worst_frame_rms_m = 0.0, patch_occluded_worst_frame_rms_m = 0.0;
   std::size_t patch_frames_with_occluded = 0;  ///< frames (after 1 s) with occluded patch vertices
+  /// The DCS's turn about the seed against the SCS (host::dcs_rotation_rad; the simulated object
+  /// does not turn, so any is the tracking's and the DEM's): the largest |angle| after 1 s.
+  double dcs_rotation_worst_rad = 0.0;
   std::optional<DemonstrationResult> demonstration;  ///< with options.demonstration
 };
 

@@ -1,6 +1,7 @@
 #include "tools/dryrun/run_report.hpp"
 
 #include <cstdio>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 
@@ -85,6 +86,11 @@ EvaluatedRun evaluate(const sim::Scenario& scenario, const TaskSpec& task,
                 1e3 * r.patch_visible_worst_frame_rms_m, 1e3 * r.patch_occluded_worst_frame_rms_m,
                 r.patch_frames_with_occluded);
   out << line;
+  std::snprintf(line, sizeof line,
+                "  DCS orientation against the SCS (best-fit turn about the seed), worst frame "
+                "after 1 s: %.3f deg\n",
+                r.dcs_rotation_worst_rad * 180.0 / std::numbers::pi);
+  out << line;
   out << "timing (this machine, wall clock):\n"
       << format_timing("host pipeline/frame", r.pipeline_time)
       << format_timing("  segmentation", r.segmentation_time)
@@ -123,6 +129,7 @@ EvaluatedRun evaluate(const sim::Scenario& scenario, const TaskSpec& task,
   host.set("patch_visible_worst_frame_rms_mm", 1e3 * r.patch_visible_worst_frame_rms_m);
   host.set("patch_occluded_worst_frame_rms_mm", 1e3 * r.patch_occluded_worst_frame_rms_m);
   host.set("patch_frames_with_occluded", r.patch_frames_with_occluded);
+  host.set("dcs_rotation_worst_deg", r.dcs_rotation_worst_rad * 180.0 / std::numbers::pi);
   host.set("modelled_latency_ms", 1e3 * options.host_latency_s);
   host.set("pipeline_time", timing_json(r.pipeline_time));
   host.set("segmentation_time", timing_json(r.segmentation_time));

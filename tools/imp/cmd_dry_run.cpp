@@ -54,6 +54,11 @@ constexpr const char* kHelp =
     "                     in the DCS; no baselines. Writes DIR/summary.md, results.json and\n"
     "                     each process's output (sim.out, host.out, target.out)\n"
     "  --imp-target PATH  with --processes: the controller binary (default: the build tree's)\n"
+    "  --host-netns NS    with --processes: run imp host in the network namespace NS (ip netns\n"
+    "                     exec; root), imp sim and imp-target in this one: a PC-board split\n"
+    "                     over whatever link joins them (tests/tools/imp: a veth pair)\n"
+    "  --host-dds FILE    with --processes: imp host's Cyclone configuration (default: this\n"
+    "                     process's CYCLONEDDS_URI, else the loopback-only file)\n"
     "  --quiet            no progress line\n"
     "  -h, --help         this text\n";
 
@@ -63,7 +68,7 @@ int run_dry_run(int argc, char** argv) {
   std::string task_file, controller_file, out_dir = "dry-run-report";
   dryrun::ExperimentOptions options;
   bool json = false, quiet = false, plots = true, log = false, processes = false;
-  std::string imp_target;
+  std::string imp_target, host_netns, host_dds;
   ArgReader args(argc, argv, "imp dry-run");
   while (args.next()) {
     if (args.help()) {
@@ -98,6 +103,10 @@ int run_dry_run(int argc, char** argv) {
       processes = true;
     } else if (args.is("--imp-target")) {
       imp_target = args.value();
+    } else if (args.is("--host-netns")) {
+      host_netns = args.value();
+    } else if (args.is("--host-dds")) {
+      host_dds = args.value();
     } else if (args.flag("--quiet")) {
       quiet = true;
     } else {
@@ -112,6 +121,8 @@ int run_dry_run(int argc, char** argv) {
     pr.out_dir = out_dir;
     pr.seconds = options.duration_s;
     pr.imp_target = imp_target;
+    pr.host_netns = host_netns;
+    pr.host_dds_file = host_dds;
     pr.quiet = quiet;
     pr.json = json;
     if (!controller_file.empty() || log || !options.baselines || options.host_latency_s != 0.040 ||
@@ -121,6 +132,9 @@ int run_dry_run(int argc, char** argv) {
           "the in-process run only (the processes measure their latency; no baselines)");
     }
     return run_dry_run_processes(pr);
+  }
+  if (!host_netns.empty() || !host_dds.empty()) {
+    throw std::invalid_argument("--host-netns and --host-dds apply to --processes only");
   }
 
   const sim::Scenario scenario = sim::load_scenario(scenario_file);

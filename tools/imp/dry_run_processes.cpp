@@ -121,6 +121,24 @@ ProcessChain::~ProcessChain() {
 
 void ProcessChain::start(const ChainOptions& o) {
   const std::string imp = self_exe();
+  if (!o.host_netns.empty()) {
+    if (o.host_netns.find('/') != std::string::npos || o.host_netns == "." ||
+        o.host_netns == "..") {
+      throw std::invalid_argument("--host-netns '" + o.host_netns +
+                                  "': a namespace name, not a path");
+    }
+    if (::access(("/run/netns/" + o.host_netns).c_str(), F_OK) != 0) {
+      throw std::invalid_argument("--host-netns '" + o.host_netns +
+                                  "': no such network namespace (/run/netns/" + o.host_netns +
+                                  "; create it with `ip netns add " + o.host_netns + "`)");
+    }
+    if (::geteuid() != 0) {
+      throw std::invalid_argument("--host-netns needs root (ip netns exec)");
+    }
+  }
+  if (!o.host_dds_file.empty() && ::access(o.host_dds_file.c_str(), R_OK) != 0) {
+    throw std::invalid_argument("--host-dds '" + o.host_dds_file + "': cannot read it");
+  }
   const std::string target =
       o.imp_target.empty()
           ? (fs::path(imp).parent_path().parent_path() / "target" / "app" / "imp-target").string()
@@ -165,10 +183,20 @@ void ProcessChain::start(const ChainOptions& o) {
                         out + "/target.out", out + "/target.out", error)) {
     throw std::runtime_error("imp-target: " + error);
   }
-  if (!host.start({imp, "host", "--source", "dds", "--config", o.pipeline_file, "--publish",
-                   "--quiet", "--seconds", std::to_string(o.seconds), "--out",
-                   out + "/snapshots.bin"},
-                  out + "/host.out", out + "/host.out", error)) {
+  std::vector<std::string> host_argv;
+  if (!o.host_netns.empty()) {
+    // `ip netns exec` and `env` exec the command in turn: the child's pid stays imp host's.
+    host_argv = {"ip", "netns", "exec", o.host_netns};
+  }
+  if (!o.host_dds_file.empty()) {
+    host_argv.insert(host_argv.end(),
+                     {"env", "CYCLONEDDS_URI=file://" + fs::absolute(o.host_dds_file).string()});
+  }
+  host_argv.insert(host_argv.end(),
+                   {imp, "host", "--source", "dds", "--config", o.pipeline_file, "--publish",
+                    "--quiet", "--seconds", std::to_string(o.seconds), "--out",
+                    out + "/snapshots.bin"});
+  if (!host.start(host_argv, out + "/host.out", out + "/host.out", error)) {
     throw std::runtime_error("imp host: " + error);
   }
 }
@@ -231,6 +259,8 @@ int run_dry_run_processes(const ProcessesRun& run) {
   co.seconds = seconds;
   co.imp_target = run.imp_target;
   co.target_toml = task_toml;
+  co.host_netns = run.host_netns;
+  co.host_dds_file = run.host_dds_file;
   ProcessChain chain;
   chain.start(co);
   if (!run.quiet) {
@@ -253,11 +283,14 @@ int run_dry_run_processes(const ProcessesRun& run) {
 
   std::string text;
   char line[256];
+  const std::string link = run.host_netns.empty()
+                               ? std::string("over DDS")
+                               : "over DDS, imp host in network namespace " + run.host_netns;
   std::snprintf(line, sizeof line,
-                "%s as three processes over loopback DDS in real time, %.0f s (exit codes: sim %d, "
-                "target %d, host %d)\n",
-                scenario.name.c_str(), seconds, sim.exit_code(), controller.exit_code(),
-                host.exit_code());
+                "%s as three processes %s in real time, %.0f s (exit codes: sim %d, target %d, "
+                "host %d)\n",
+                scenario.name.c_str(), link.c_str(), seconds, sim.exit_code(),
+                controller.exit_code(), host.exit_code());
   text += line;
   text += "imp sim:    " + lines_with(sim_out, "simulated,") + "            " +
           lines_with(sim_out, "published");

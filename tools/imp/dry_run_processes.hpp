@@ -22,6 +22,12 @@ struct ChainOptions {
   double seconds = 10.0;
   std::string imp_target;  ///< empty: next to this imp in the build tree
   std::string target_toml;
+  /// Non-empty: imp host runs in this network namespace (`ip netns exec`, root), the PC side
+  /// of a PC–board split; imp sim and imp-target stay in this process's namespace.
+  std::string host_netns;
+  /// Non-empty: imp host's Cyclone configuration file (CYCLONEDDS_URI); otherwise it inherits
+  /// this process's.
+  std::string host_dds_file;
 };
 
 struct ProcessChain {
@@ -49,6 +55,7 @@ struct ProcessesRun {
   std::string out_dir;
   double seconds = -1.0;   ///< < 0: the scenario's run.duration_s
   std::string imp_target;  ///< empty: next to this imp in the build tree
+  std::string host_netns, host_dds_file;  ///< as in ChainOptions
   bool quiet = false;
   bool json = false;
 };

@@ -75,19 +75,6 @@ Vec2 exact_log(const Vec3& p, double r) {
   return r * theta * Vec2(std::cos(phi), std::sin(phi));
 }
 
-/// Angle of the best-fit 2-D rotation taking `from` onto `to` (Procrustes) [rad].
-double fitted_rotation(const geo::PatchTopology& t, const geo::PatchState& s) {
-  double sin_sum = 0.0;
-  double cos_sum = 0.0;
-  for (std::uint32_t v = 0; v < t.vertex_count; ++v) {
-    const Vec2& a = t.uv_scs[v];
-    const Vec2& b = s.uv_dcs[v];
-    cos_sum += a.dot(b);
-    sin_sum += a.x() * b.y() - a.y() * b.x();
-  }
-  return std::atan2(sin_sum, cos_sum);
-}
-
 TEST(SurfacePatch, SelectsTheTrianglesWithinTheGeodesicRadiusAroundTheSeed) {
   const Surface s = balloon();
   const SurfacePatch patch(s.mesh, s.normals, config(0.03), 42);
@@ -247,7 +234,7 @@ TEST(SurfacePatch, TheDcsDoesNotSpinOverASixtySecondNoisyBreathingRun) {
     compute_vertex_normals(p, s0.mesh.triangles, n);
     const PatchUpdate u = patch.update(p, n, *state);
     ASSERT_TRUE(u.ok()) << "frame " << k << ": " << to_string(u.status);
-    worst = std::max(worst, std::abs(fitted_rotation(patch.topology(), *state)));
+    worst = std::max(worst, std::abs(dcs_rotation_rad(patch.topology(), *state)));
     // The DCS of the noisy mesh against the exact log map of the noise-free sphere of radius R,
     // in the object's frame: the DEM's error on a tracked-quality surface.
     if (k % 60 == 0) {
@@ -262,6 +249,25 @@ TEST(SurfacePatch, TheDcsDoesNotSpinOverASixtySecondNoisyBreathingRun) {
               "max %.3f mm\n", worst / kDeg, worst_dem * 1e3);
   EXPECT_LE(worst, 0.1 * kDeg);
   EXPECT_LE(worst_dem, 0.5e-3);
+}
+
+TEST(SurfacePatch, DcsRotationIsTheTurnOfTheMapAboutTheSeedWhateverItsScale) {
+  const Surface s = balloon(0.10, 0.04, 0.0025);
+  SurfacePatch patch(s.mesh, s.normals, config(0.03), 1);
+  auto state = std::make_unique<geo::PatchState>();
+  ASSERT_TRUE(patch.update(s.mesh.vertices, s.normals, *state).ok());
+  EXPECT_NEAR(dcs_rotation_rad(patch.topology(), *state), 0.0, 1e-9);
+  // The DCS turned by a known angle and scaled (a breathing object's map).
+  for (const double angle : {0.3, -1.2, 3.0}) {
+    auto turned = std::make_unique<geo::PatchState>(*state);
+    const Eigen::Rotation2Dd rot(angle);
+    for (std::uint32_t v = 0; v < turned->vertex_count; ++v)
+      turned->uv_dcs[v] = 1.1 * (rot * state->uv_dcs[v]);
+    EXPECT_NEAR(dcs_rotation_rad(patch.topology(), *turned), angle, 1e-9);
+  }
+  auto other = std::make_unique<geo::PatchState>(*state);
+  other->vertex_count -= 1;
+  EXPECT_EQ(dcs_rotation_rad(patch.topology(), *other), 0.0);
 }
 
 TEST(SurfacePatch, SelectionRejectsBadConfigurationsAndSurfaces) {

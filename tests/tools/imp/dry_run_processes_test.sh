@@ -1,31 +1,76 @@
 #!/usr/bin/env bash
 # imp dry-run --processes: imp sim (camera frames over DDS, actuators on a CAN Unix socket),
-# imp host --source dds --publish and imp-target as three processes in real time over the
-# loopback-only Cyclone configuration, 30 s. Checks that the loop closed across the processes:
-# frames published and taken, snapshots used, the target tracking, never in FAULT, bounded
-# errors. The share of TRACKING ticks after start-up is printed, not asserted: it follows the
-# host's frame rate, a timing figure that a shared machine's load moves (goal: 95 %). Tick
-# timing is compared with an idle loop measured in the same run (cyclictest at the same period
-# and the same, normal, scheduling class): the target's ticks may be late only about as often
-# as the machine delays an idle loop.
+# imp host --source dds --publish and imp-target as three processes in real time, 30 s. Checks
+# that the loop closed across the processes: frames published and taken, snapshots used, the
+# target tracking, never in FAULT, bounded errors. The share of TRACKING ticks after start-up is
+# printed, not asserted: it follows the host's frame rate, a timing figure that a shared
+# machine's load moves (goal: 95 %). Tick timing is compared with an idle loop measured in the
+# same run (cyclictest at the same period and the same, normal, scheduling class): the target's
+# ticks may be late only about as often as the machine delays an idle loop.
+#
+# Split when this machine allows it (root and `ip netns`; tests/tools/imp/split_link.sh): imp
+# host in one network namespace, imp sim and imp-target in another, joined by a veth pair, each
+# side's Cyclone configuration naming its veth and the other side as its only peer — camera
+# frames, topology and snapshots all cross the link. The link then goes down for 2 s mid-run:
+# from the target's telemetry (every tick), it must go STALE and then HOLD at the configured
+# snapshot ages (0.15 s, 1 s: 0.85 s apart), never fault, and track again within 3 s of the link
+# coming back. Otherwise all three run here over the loopback-only configuration.
 # usage: dry_run_processes_test.sh IMP SOURCE_DIR
 set -u
 IMP="$1" SRC="$2"
 DIR="$(mktemp -d)"
-ct_pid=""
-trap 'kill $ct_pid 2>/dev/null; rm -rf "$DIR"' EXIT
+ct_pid="" run_pid=""
+ns_host="impph$$" ns_world="imppw$$"  # also the veth ends' names (at most 15 characters)
+net=$((1 + $$ % 250))
+ip_host="10.215.$net.1" ip_world="10.215.$net.2"
+. "$SRC/tests/tools/imp/split_link.sh"
+cleanup() {
+  kill $ct_pid $run_pid 2>/dev/null
+  split_link_down "$ns_host" "$ns_world"
+  [ -n "${KEEP_DIR:-}" ] && echo "kept $DIR" || rm -rf "$DIR"
+}
+trap cleanup EXIT
 export CYCLONEDDS_URI="file://$SRC/protocol/dds/cyclonedds-loopback.xml"
 export IMP_SOURCE_DIR="$SRC"
 fail() { echo "FAIL: $*"; for f in sim host target; do echo "--- $f.out:"; tail -20 "$DIR/$f.out"; done; exit 1; }
+monotonic() { python3 -c 'import time; print(time.monotonic_ns())'; }
 SECONDS_RUN=30
+DOWN_AT=16 DOWN_FOR=2  # the host's DDS source ends 3 s after its last frame: stay below that
+
+split=0
+run=("$IMP" dry-run --processes --seconds $SECONDS_RUN --out "$DIR" --quiet)
+if split_link_up "$ns_host" "$ns_world" "$ip_host" "$ip_world"; then
+  split=1
+  cyclone_xml "$ns_host" "$ip_world" > "$DIR/host.xml"
+  cyclone_xml "$ns_world" "$ip_host" > "$DIR/world.xml"
+  run=(ip netns exec "$ns_world" env CYCLONEDDS_URI="file://$DIR/world.xml" "${run[@]}"
+       --host-netns "$ns_host" --host-dds "$DIR/host.xml")
+  echo "split: imp host in namespace $ns_host ($ip_host), imp sim and imp-target in $ns_world" \
+       "($ip_world), over a veth pair; the link goes down at ${DOWN_AT} s for ${DOWN_FOR} s"
+else
+  echo "not split ($split_why_not): the three processes on this machine over loopback DDS"
+fi
 
 if command -v cyclictest >/dev/null; then
   cyclictest -q -t1 -p0 -i5000 -D$((SECONDS_RUN + 2)) -h20000 --histfile="$DIR/idle.hist" \
     > "$DIR/idle.log" 2>&1 &
   ct_pid=$!
 fi
-"$IMP" dry-run --processes --seconds $SECONDS_RUN --out "$DIR" --quiet > "$DIR/stdout" 2>&1
-rc=$?
+"${run[@]}" > "$DIR/stdout" 2>&1 &
+run_pid=$!
+t_down="" t_up=""
+if [ "$split" -eq 1 ]; then
+  # Each time read before and after the command: taking a veth down can take a good part of a
+  # second on this VM, and the link is down somewhere in between.
+  sleep $DOWN_AT
+  t_down=$(monotonic)
+  ip -n "$ns_host" link set "$ns_host" down || fail "could not bring the link down"
+  t_down_done=$(monotonic)
+  sleep $DOWN_FOR
+  t_up=$(monotonic)
+  ip -n "$ns_host" link set "$ns_host" up || fail "could not bring the link up"
+fi
+wait "$run_pid"; rc=$?; run_pid=""
 [ -n "$ct_pid" ] && { wait "$ct_pid"; ct_pid=""; }
 cat "$DIR/stdout"
 [ "$rc" -eq 0 ] || fail "imp dry-run --processes exited with $rc"
@@ -84,5 +129,42 @@ if [ "${idle_n:-0}" -gt 0 ]; then
 else
   echo "cyclictest not available: tick timing not compared"
 fi
-echo "PASS: $published frames published, $taken taken by the host, TRACKING $share after" \
-     "start-up, $evaluated ticks evaluated, IMP r RMSE $r_imp cm, Robot $r_robot cm"
+outage=""
+if [ "$split" -eq 1 ]; then
+  # The outage on the target's own clock: its telemetry stamps every tick on CLOCK_MONOTONIC,
+  # the clock t_down and t_up were read on.
+  outage=$(python3 - "$DIR/telemetry.csv" "$t_down" "$t_down_done" "$t_up" <<'PY'
+import csv, sys
+down, done, up = (int(a) / 1e9 for a in sys.argv[2:5])
+ticks = [(int(r["t_ns"]) / 1e9, r["mode"]) for r in csv.DictReader(open(sys.argv[1]))]
+hold = next((i for i, (t, m) in enumerate(ticks) if t >= down and m == "HOLD"), None)
+if hold is None:
+    print("none none none"); sys.exit()
+stale = hold  # the STALE run that led into HOLD, back to its first tick
+while stale > 0 and ticks[stale - 1][1] == "STALE":
+    stale -= 1
+back = next((t for t, m in ticks[hold:] if m == "TRACKING"), None)
+faults = sum(1 for t, m in ticks if m == "FAULT")
+print(f"{ticks[stale][0] - down:.3f} {ticks[hold][0] - ticks[stale][0]:.3f}",
+      "none" if back is None else f"{back - up:.3f}", f"{done - down:.3f}")
+PY
+)
+  read -r stale_after hold_after_stale back_after down_took <<<"$outage"
+  [ "$stale_after" != none ] && [ "$back_after" != none ] ||
+    fail "link down: no HOLD after it, or no TRACKING after the link came back ($outage)"
+  awk -v s="$stale_after" -v h="$hold_after_stale" -v b="$back_after" -v d="$down_took" 'BEGIN {
+    # STALE when the last snapshot is 0.15 s old: the last one before the link went down was
+    # captured up to ~0.15 s earlier (capture→use latency and a frame period), and a late
+    # snapshot may have put the target in STALE just before. HOLD when that same snapshot is
+    # 1 s old: 0.85 s after STALE, to a tick (5 ms) either side. TRACKING within 3 s of the link.
+    if (s < -0.3 || s > 0.4 + d) exit 1
+    if (h < 0.84 || h > 0.86) exit 1
+    if (b < -0.05 || b > 3.0) exit 1 }' ||
+    fail "link down: STALE ${stale_after} s after it, HOLD ${hold_after_stale} s after STALE, TRACKING ${back_after} s after the link came back (expected -0.3..0.4 + the ${down_took} s the command took, 0.84..0.86, 0..3)"
+  echo "link down (the command took ${down_took} s): STALE ${stale_after} s after it, HOLD" \
+       "${hold_after_stale} s after STALE;" \
+       "link up: TRACKING again ${back_after} s after it; no FAULT"
+  outage=", link outage survived"
+fi
+echo "PASS$([ "$split" -eq 1 ] && echo " (split over veth)"): $published frames published, $taken taken by the host, TRACKING $share after" \
+     "start-up, $evaluated ticks evaluated, IMP r RMSE $r_imp cm, Robot $r_robot cm$outage"

@@ -26,9 +26,10 @@ target_pid="" host_pid=""
 ns_host="imph$$" ns_target="impt$$"  # also the veth ends' names (at most 15 characters)
 net=$((1 + $$ % 250))
 ip_host="10.214.$net.1" ip_target="10.214.$net.2"
+. "$SRC/tests/tools/imp/split_link.sh"
 cleanup() {
   kill $target_pid $host_pid 2>/dev/null
-  ip netns del "$ns_host" 2>/dev/null; ip netns del "$ns_target" 2>/dev/null
+  split_link_down "$ns_host" "$ns_target"
   rm -rf "$DIR"
 }
 trap cleanup EXIT
@@ -37,35 +38,11 @@ fail() { echo "FAIL: $*"; echo "--- imp-target:"; cat "$DIR/target.out"; echo "-
 now() { date +%s.%N; }
 export CYCLONEDDS_URI="file://$SRC/protocol/dds/cyclonedds-loopback.xml"
 
-# cyclone_xml INTERFACE PEER: one side of the split link.
-cyclone_xml() {
-  cat <<XML
-<?xml version="1.0" encoding="UTF-8"?>
-<CycloneDDS xmlns="https://cdds.io/config"><Domain Id="any">
-  <General><Interfaces><NetworkInterface name="$1" multicast="false"/></Interfaces>
-    <AllowMulticast>false</AllowMulticast><MaxMessageSize>65500B</MaxMessageSize></General>
-  <Discovery><ParticipantIndex>auto</ParticipantIndex>
-    <MaxAutoParticipantIndex>20</MaxAutoParticipantIndex>
-    <Peers><Peer Address="$2"/></Peers></Discovery>
-</Domain></CycloneDDS>
-XML
-}
 split=0 why_not=""
-if [ "$(id -u)" -ne 0 ]; then
-  why_not="not root"
-elif ! command -v ip >/dev/null; then
-  why_not="iproute2 'ip' not found"
-elif ! ip netns add "$ns_host" 2>/dev/null; then
-  why_not="'ip netns add' failed"
-elif ip netns add "$ns_target" && ip link add "$ns_host" type veth peer name "$ns_target" &&
-     ip link set "$ns_host" netns "$ns_host" && ip link set "$ns_target" netns "$ns_target" &&
-     ip -n "$ns_host" addr add "$ip_host/24" dev "$ns_host" &&
-     ip -n "$ns_target" addr add "$ip_target/24" dev "$ns_target" &&
-     ip -n "$ns_host" link set "$ns_host" up && ip -n "$ns_target" link set "$ns_target" up &&
-     ip -n "$ns_host" link set lo up && ip -n "$ns_target" link set lo up; then
+if split_link_up "$ns_host" "$ns_target" "$ip_host" "$ip_target"; then
   split=1
 else
-  why_not="the veth link between two namespaces could not be built"
+  why_not="$split_why_not"
 fi
 if [ "$split" -eq 1 ]; then
   cyclone_xml "$ns_host" "$ip_target" > "$DIR/host.xml"

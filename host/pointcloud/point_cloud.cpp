@@ -71,7 +71,9 @@ struct PointCloudBuilder::Impl {
   pcl::Indices kept;
   // Grid outlier search: cell of each point, cell start offsets, points ordered by cell.
   std::vector<std::uint32_t> point_cell, start, fill, order;
-  std::vector<float> d2;
+  std::vector<float> d2, certain;
+  std::vector<float> block_x, block_y, block_z;  // the candidates of one cell's points
+  std::vector<std::uint32_t> pending;
   std::vector<float> mean_distance;
 
   void grid_outliers(const pcl::PointCloud<pcl::PointXYZ>& cloud, double cell, std::size_t k,
@@ -81,10 +83,14 @@ struct PointCloudBuilder::Impl {
 };
 
 // Statistical outlier removal with the neighbours searched in a grid (see the header): the points
-// are counting-sorted into the dense cells of their bounding box; each point's neighbours are
-// gathered ring by ring of cells around its own until k of them are certainly the nearest (ring
-// r covers every point within r cells) or kMaxRings rings are searched (the missing ones then
-// count as that far). Fills m.kept with the inliers' indices, in order.
+// are counting-sorted into the dense cells of their bounding box. The points of one cell share
+// their candidates: the points of the cells within Chebyshev distance r of it (ring r covers
+// every point within r cells of any point of the cell), gathered once per cell into contiguous
+// arrays and grown ring by ring, r = 0..kMaxRings, until each point of the cell has k candidates
+// that are certainly its nearest (within r cells) or the last ring is reached (the missing ones
+// then count as that far). The statistic is that of a per-point search; this only shares the
+// cell visits and keeps the distance loop over contiguous floats. Fills m.kept with the
+// inliers' indices, in order.
 void PointCloudBuilder::Impl::grid_outliers(const pcl::PointCloud<pcl::PointXYZ>& cloud,
                                             double cell, std::size_t k, double stddev_mul) {
   constexpr int kMaxRings = 4;
@@ -131,15 +137,21 @@ void PointCloudBuilder::Impl::grid_outliers(const pcl::PointCloud<pcl::PointXYZ>
 
   mean_distance.resize(n);
   const auto cell_f = static_cast<float>(cell);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Eigen::Vector3f p = cloud[i].getVector3fMap();
-    const std::int64_t ci = coord(p.x(), 0);
-    const std::int64_t cj = coord(p.y(), 1);
-    const std::int64_t cl = coord(p.z(), 2);
-    d2.clear();
-    int rings = 0;
-    for (int r = 0; r <= kMaxRings; ++r) {
-      // The shell of cells at Chebyshev distance exactly r.
+  for (std::size_t c = 0; c < cells; ++c) {
+    const std::uint32_t first = start[c];
+    const std::uint32_t last = start[c + 1];
+    if (first == last) continue;
+    const std::int64_t ci = static_cast<std::int64_t>(c % static_cast<std::size_t>(dims[0]));
+    const std::int64_t cj = static_cast<std::int64_t>(
+        c / static_cast<std::size_t>(dims[0]) % static_cast<std::size_t>(dims[1]));
+    const std::int64_t cl = static_cast<std::int64_t>(
+        c / static_cast<std::size_t>(dims[0] * dims[1]));
+    block_x.clear();
+    block_y.clear();
+    block_z.clear();
+    pending.assign(order.begin() + first, order.begin() + last);
+    for (int r = 0; r <= kMaxRings && !pending.empty(); ++r) {
+      // Add the shell of cells at Chebyshev distance exactly r to the block.
       for (std::int64_t l = cl - r; l <= cl + r; ++l) {
         if (l < 0 || l >= dims[2]) continue;
         for (std::int64_t j = cj - r; j <= cj + r; ++j) {
@@ -148,31 +160,63 @@ void PointCloudBuilder::Impl::grid_outliers(const pcl::PointCloud<pcl::PointXYZ>
           const std::int64_t step = face ? 1 : 2 * std::max<std::int64_t>(r, 1);
           for (std::int64_t ii = ci - r; ii <= ci + r; ii += step) {
             if (ii < 0 || ii >= dims[0]) continue;
-            const std::size_t c = cell_of(ii, j, l);
-            for (std::uint32_t q = start[c]; q < start[c + 1]; ++q) {
-              if (order[q] == i) continue;
-              d2.push_back((p - cloud[order[q]].getVector3fMap()).squaredNorm());
+            const std::size_t b = cell_of(ii, j, l);
+            for (std::uint32_t q = start[b]; q < start[b + 1]; ++q) {
+              const auto& p = cloud[order[q]];
+              block_x.push_back(p.x);
+              block_y.push_back(p.y);
+              block_z.push_back(p.z);
             }
           }
         }
       }
-      rings = r;
-      // Every point within r cells of p has been seen: enough certain neighbours?
+      // Every point within r cells of the cell's points is in the block: which of them now
+      // have k certain neighbours?
       const float reach2 = (static_cast<float>(r) * cell_f) * (static_cast<float>(r) * cell_f);
-      const auto certain = static_cast<std::size_t>(
-          std::count_if(d2.begin(), d2.end(), [&](float d) { return d <= reach2; }));
-      if (certain >= k) break;
+      const bool last_ring = r == kMaxRings;
+      std::size_t still = 0;
+      for (const std::uint32_t i : pending) {
+        // Squared distances to the whole block, the certain ones (within the reach) packed at
+        // the front of `certain`. The point itself is in the block, at distance 0: it is counted
+        // and later skipped as the first of the sorted distances (any other point at distance 0
+        // has the same value, so the sum does not depend on which zero is skipped).
+        const float px = cloud[i].x;
+        const float py = cloud[i].y;
+        const float pz = cloud[i].z;
+        const std::size_t m = block_x.size();
+        d2.resize(m);
+        certain.resize(m);
+        std::size_t within = 0;
+        for (std::size_t q = 0; q < m; ++q) {
+          const float dx = block_x[q] - px;
+          const float dy = block_y[q] - py;
+          const float dz = block_z[q] - pz;
+          const float d = dx * dx + dy * dy + dz * dz;
+          d2[q] = d;
+          certain[within] = d;
+          within += d <= reach2 ? 1 : 0;
+        }
+        if (within < k + 1 && !last_ring) {
+          pending[still++] = i;
+          continue;
+        }
+        // The k nearest (and the point itself): among the certain ones when there are k of
+        // them, else among all the candidates (the last ring), the missing ones counted at the
+        // reach.
+        float* pool = within >= k + 1 ? certain.data() : d2.data();
+        const std::size_t pool_n = within >= k + 1 ? within : m;
+        const std::size_t take = std::min(k + 1, pool_n);
+        std::nth_element(pool, pool + static_cast<std::ptrdiff_t>(take - 1), pool + pool_n);
+        std::sort(pool, pool + static_cast<std::ptrdiff_t>(take));
+        double sum = 0.0;
+        const float cap = static_cast<float>(r) * cell_f;
+        for (std::size_t q = 1; q < take; ++q)
+          sum += std::min(std::sqrt(pool[q]), std::max(cap, 0.0F));
+        sum += static_cast<double>(k + 1 - take) * cap;  // unseen neighbours: at least that far
+        mean_distance[i] = static_cast<float>(sum / static_cast<double>(k));
+      }
+      pending.resize(still);
     }
-    const std::size_t found = std::min(k, d2.size());
-    std::nth_element(d2.begin(), d2.begin() + static_cast<std::ptrdiff_t>(found - (found > 0)),
-                     d2.end());
-    std::sort(d2.begin(), d2.begin() + static_cast<std::ptrdiff_t>(found));
-    double sum = 0.0;
-    const float cap = static_cast<float>(rings) * cell_f;
-    for (std::size_t j = 0; j < found; ++j)
-      sum += std::min(std::sqrt(d2[j]), std::max(cap, 0.0F));
-    sum += static_cast<double>(k - found) * cap;  // unseen neighbours: at least that far
-    mean_distance[i] = static_cast<float>(sum / static_cast<double>(k));
   }
   double mean = 0.0;
   for (const float d : mean_distance)

@@ -14,10 +14,12 @@
 //   4. statistical outlier removal: a point whose mean distance to its k nearest neighbours
 //      exceeds the cloud's mean of that by more than stddev_mul standard deviations is dropped
 //      (flying pixels at depth edges, speckle). Two neighbour searches give the same statistic:
-//      kGrid (default) looks for the neighbours in the 3×3×3 cells of a hash grid of cell size
-//      outlier_cell_m around the point (a neighbour farther than that counts as outlier_cell_m
-//      away, a lower bound, so isolated points still stand out), ~10× cheaper than kKdTree,
-//      PCL's StatisticalOutlierRemoval with its FLANN k-d tree (exact k nearest neighbours).
+//      kGrid (default) searches a grid of cell size outlier_cell_m ring by ring around the
+//      point's cell until its k nearest are certain, at most 4 rings out (a neighbour not found
+//      by then counts as 4 cells away, a lower bound, so isolated points still stand out); it
+//      equals kKdTree's statistic wherever the k nearest lie within that reach and costs about a
+//      sixth of it (point_cloud_bench). kKdTree is PCL's StatisticalOutlierRemoval with its
+//      FLANN k-d tree (exact k nearest neighbours).
 //
 // Host code: configuration errors and malformed frames throw std::invalid_argument naming the
 // field or the sizes. The builder keeps its buffers, so after the first frames it reuses them;

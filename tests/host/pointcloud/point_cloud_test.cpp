@@ -379,5 +379,28 @@ TEST(PointCloud, BalloonCloudLiesOnTheTrueSphereInTheBaseFrame) {
   EXPECT_EQ(again.points, cloud.points);
 }
 
+TEST(PointCloud, GridAndKdTreeOutlierSearchesKeepTheSamePoints) {
+  // The balloon with the arm in front (depth edges, the arm's shadow): every point has its k
+  // nearest neighbours within the grid's reach, so the grid search's statistic is the k-d
+  // tree's and both keep the same points. (With isolated points the grid counts their missing
+  // neighbours at its reach, a lower bound: the cloud's mean and spread, and so a borderline
+  // point or two, may then differ.)
+  test::SyntheticScene sc;
+  sc.robot = test::default_arm(sc, 0.03, -0.3);
+  const test::SyntheticFrame f = test::render(sc);
+  PointCloudConfig grid;
+  PointCloudConfig kdtree;
+  kdtree.outlier_search = PointCloudConfig::OutlierSearch::kKdTree;
+  PointCloud a;
+  PointCloud b;
+  const PointCloudStats sa = PointCloudBuilder(grid).build(f.frame, f.object, a);
+  const PointCloudStats sb = PointCloudBuilder(kdtree).build(f.frame, f.object, b);
+  std::printf("outliers: grid %zu, k-d tree %zu of %zu voxels\n", sa.outliers_removed,
+              sb.outliers_removed, sa.after_voxel);
+  EXPECT_GT(sa.outliers_removed, 0U);
+  EXPECT_EQ(a.pixels, b.pixels);
+  EXPECT_EQ(a.points, b.points);
+}
+
 }  // namespace
 }  // namespace imp::host

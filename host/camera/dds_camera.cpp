@@ -180,6 +180,8 @@ FrameStatus DdsFrameSource::next(RgbdFrame& frame) {
       s.last_sequence = frame.sequence;
       s.any = true;
       ++s.counters.received;
+      s.counters.taken_age_ms.push_back(1e-6 *
+                                        static_cast<double>(rt::monotonic_ns() - frame.capture_time_ns));
       return FrameStatus::kFrame;
     }
     const std::int64_t now = rt::monotonic_ns();

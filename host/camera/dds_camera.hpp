@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "host/camera/frame_source.hpp"
 #include "host/camera/rgbd_frame.hpp"
@@ -76,6 +77,9 @@ class DdsFrameSource final : public FrameSource {
     std::uint64_t rejected = 0;  ///< invalid samples
     std::uint64_t gaps = 0;      ///< frames missing between the sequence numbers received
     std::string last_rejection;
+    /// Per frame returned: its age when taken, this machine's CLOCK_MONOTONIC minus the capture
+    /// time (rendering or exposure, publishing and transport: the latency before the pipeline).
+    std::vector<double> taken_age_ms;
   };
   [[nodiscard]] const Counters& counters() const;
 

@@ -3,6 +3,7 @@
 // wall clock, or stepped on a virtual clock as fast as the CPU allows.
 #include <signal.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
@@ -10,10 +11,12 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #if IMP_HAVE_DDS
 #include "host/camera/dds_camera.hpp"
 #endif
+#include "shared/rt/clock.hpp"
 #include "tools/imp/command.hpp"
 #include "tools/sim/gravity_hold.hpp"
 #include "tools/sim/realtime.hpp"
@@ -186,10 +189,20 @@ int run_sim(int argc, char** argv) {
   struct Publisher final : sim::FrameSink {
     explicit Publisher(const sim::RealtimeSimulation& s) : simulation(s) {}
     void on_frame(const host::RgbdFrame& frame, const sim::FrameGroundTruth&) override {
-      (void)camera.publish(frame, simulation.start_monotonic_ns() + frame.capture_time_ns);
+      const std::int64_t capture_ns = simulation.start_monotonic_ns() + frame.capture_time_ns;
+      (void)camera.publish(frame, capture_ns);
+      delay_ms.push_back(1e-6 * static_cast<double>(rt::monotonic_ns() - capture_ns));
+    }
+    [[nodiscard]] double delay_percentile(double q) const {
+      std::vector<double> v = delay_ms;
+      if (v.empty()) return 0.0;
+      const auto at = static_cast<std::ptrdiff_t>(q * static_cast<double>(v.size() - 1));
+      std::nth_element(v.begin(), v.begin() + at, v.end());
+      return v[static_cast<std::size_t>(at)];
     }
     const sim::RealtimeSimulation& simulation;
     host::CameraPublisher camera;
+    std::vector<double> delay_ms;  ///< per frame: capture (scene time) → published, rendering included
   };
   std::unique_ptr<Publisher> publisher;
   if (publish_frames) {
@@ -227,6 +240,9 @@ int run_sim(int argc, char** argv) {
                 static_cast<unsigned long long>(publisher->camera.published()),
                 static_cast<unsigned long long>(publisher->camera.failed()),
                 publisher->camera.failed() > 0 ? ": " : "", publisher->camera.last_error().c_str());
+    std::printf("imp sim: capture -> published (rendering and serialising): median %.2f ms, "
+                "p99 %.2f ms\n",
+                publisher->delay_percentile(0.5), publisher->delay_percentile(0.99));
   }
 #endif
   return 0;

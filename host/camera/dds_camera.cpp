@@ -180,8 +180,10 @@ FrameStatus DdsFrameSource::next(RgbdFrame& frame) {
       s.last_sequence = frame.sequence;
       s.any = true;
       ++s.counters.received;
-      s.counters.taken_age_ms.push_back(1e-6 *
-                                        static_cast<double>(rt::monotonic_ns() - frame.capture_time_ns));
+      s.counters.taken_age_ms.push_back(
+          1e-6 * static_cast<double>(rt::monotonic_ns() - frame.capture_time_ns));
+      s.counters.transport_ms.push_back(
+          1e-6 * static_cast<double>(dds_time() - s.reader.info().source_timestamp));
       return FrameStatus::kFrame;
     }
     const std::int64_t now = rt::monotonic_ns();

@@ -80,6 +80,9 @@ class DdsFrameSource final : public FrameSource {
     /// Per frame returned: its age when taken, this machine's CLOCK_MONOTONIC minus the capture
     /// time (rendering or exposure, publishing and transport: the latency before the pipeline).
     std::vector<double> taken_age_ms;
+    /// Per frame returned: the time from its publication (the writer's source timestamp) to the
+    /// take, on CLOCK_REALTIME: the transport, when both processes share this machine's clock.
+    std::vector<double> transport_ms;
   };
   [[nodiscard]] const Counters& counters() const;
 

@@ -518,8 +518,11 @@ int run_host(int argc, char** argv) {
                  static_cast<unsigned long long>(c.rejected), c.rejected > 0 ? ": " : "",
                  c.last_rejection.c_str());
     if (!c.taken_age_ms.empty()) {
-      std::fprintf(stderr, "  camera frame age when taken (capture -> host): median %.2f ms, p99 %.2f ms\n",
-                   percentile(c.taken_age_ms, 0.5), percentile(c.taken_age_ms, 0.99));
+      std::fprintf(stderr,
+                   "  camera frame age when taken (capture -> host): median %.2f ms, p99 %.2f ms;"
+                   " of it published -> taken (transport): median %.2f ms, p99 %.2f ms\n",
+                   percentile(c.taken_age_ms, 0.5), percentile(c.taken_age_ms, 0.99),
+                   percentile(c.transport_ms, 0.5), percentile(c.transport_ms, 0.99));
     }
   }
 #endif

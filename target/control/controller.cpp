@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include <Eigen/LU>
+
 #include "shared/config/config.hpp"
 #include "shared/paths/path_builders.hpp"
 #include "shared/rt/clock.hpp"
@@ -132,9 +134,14 @@ void bind(config::Section& s, ControllerConfig& c) {
            "latency compensation: predict the surface from the snapshot's capture time to the "
            "tick, by at most this long, with vertex velocities estimated from consecutive "
            "snapshots (0: off)");
+  s.integer("velocity_window", c.velocity_window, {0, static_cast<std::int64_t>(kMaxVelocityWindow)},
+            "hovering: vertex velocities from the slope of a least-squares quadratic in time "
+            "through the session's last this many snapshots (3..16; 0: the average of "
+            "velocity_smoothing, as while pressing)");
   s.number("velocity_smoothing", c.velocity_smoothing, {0.01, 1.0}, "",
-           "weight of the newest snapshot difference in the averaged vertex velocity (1: the "
-           "last difference alone)");
+           "pressing (planned offset < 0, the surface under the tool moved partly by the tool): "
+           "weight of the newest snapshot difference in the exponentially averaged vertex "
+           "velocity (1: the last difference alone)");
   s.integer("velocity_spatial_passes", c.velocity_spatial_passes, {0, 100},
             "passes of averaging each vertex's snapshot difference with the means of its "
             "triangles before the time average (0: none; each pass reaches about one edge "
@@ -188,6 +195,9 @@ std::string validate(const ControllerConfig& c) {
     e << "controller.extrapolate_max must be in [0, 1] s; ";
   if (!(c.velocity_smoothing > 0.0 && c.velocity_smoothing <= 1.0))
     e << "controller.velocity_smoothing must be in (0, 1]; ";
+  if (c.velocity_window != 0 &&
+      (c.velocity_window < 3 || c.velocity_window > static_cast<std::int64_t>(kMaxVelocityWindow)))
+    e << "controller.velocity_window must be 0 or in [3, " << kMaxVelocityWindow << "]; ";
   if (!(c.max_surface_speed_m_s >= 0.0 && std::isfinite(c.max_surface_speed_m_s)))
     e << "controller.max_surface_speed must be >= 0; ";
   if (c.velocity_spatial_passes < 0 || c.velocity_spatial_passes > 100)
@@ -253,7 +263,7 @@ Footprint Controller::footprint() const {
   Footprint f;
   f.controller_bytes = sizeof(Controller) + sizeof(*telemetry_) + sizeof(*teach_);
   f.topology_bytes = 3 * sizeof(TopologySlot) + sizeof(geo::PatchTopology);
-  f.snapshot_bytes = 3 * sizeof(SnapshotSlot);
+  f.snapshot_bytes = 3 * sizeof(SnapshotSlot) + sizeof(*velocity_estimate_);
   f.task_bytes = 3 * sizeof(TaskSlot);
   return f;
 }
@@ -324,50 +334,120 @@ OfferStatus Controller::finish_snapshot_offer(SnapshotSlot& slot) {
   return OfferStatus::kOk;
 }
 
+namespace {
+
+/// Weights w_k with Σ w_k x(t_k) = the slope at t = 0 of the least-squares quadratic through
+/// (t_k, x(t_k)), t_k ≤ 0 [s]; a straight line for two points. False when the times do not
+/// determine it.
+bool slope_weights(std::span<const double> t, std::span<double> w) {
+  const std::size_t m = t.size();
+  if (m == 2) {
+    const double dt = t[1] - t[0];
+    if (!(std::abs(dt) > 0.0)) return false;
+    w[0] = -1.0 / dt;
+    w[1] = 1.0 / dt;
+    return true;
+  }
+  Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+  for (std::size_t k = 0; k < m; ++k) {
+    const Eigen::Vector3d a(1.0, t[k], t[k] * t[k]);
+    ata += a * a.transpose();
+  }
+  const Eigen::FullPivLU<Eigen::Matrix3d> lu(ata);
+  if (lu.rank() < 3) return false;
+  // The slope at 0 is the coefficient of t: row 1 of (AᵀA)⁻¹Aᵀ.
+  const Eigen::Vector3d row = lu.solve(Eigen::Vector3d::UnitY());
+  for (std::size_t k = 0; k < m; ++k) w[k] = row.dot(Eigen::Vector3d(1.0, t[k], t[k] * t[k]));
+  return true;
+}
+
+}  // namespace
+
+void Controller::smooth_over_triangles(std::span<geo::Vec3> field) {
+  // Deformation is smooth across the surface, tracking noise much less so: average each
+  // vertex's value with the mean of every triangle it belongs to.
+  VelocityEstimate& e = *velocity_estimate_;
+  const geo::PatchTopology& topo = *producer_topology_;
+  const std::size_t n = field.size();
+  for (std::int64_t pass = 0; pass < config_.velocity_spatial_passes; ++pass) {
+    std::fill_n(e.sum.begin(), n, geo::Vec3::Zero());
+    std::fill_n(e.count.begin(), n, std::uint16_t{0});
+    for (std::uint32_t k = 0; k < topo.triangle_count; ++k) {
+      const geo::Triangle& t = topo.triangles[k];
+      const geo::Vec3 mean = (field[t[0]] + field[t[1]] + field[t[2]]) / 3.0;
+      for (const auto vi : t) {
+        e.sum[vi] += mean;
+        ++e.count[vi];
+      }
+    }
+    for (std::size_t i = 0; i < n; ++i)
+      if (e.count[i] > 0) field[i] = e.sum[i] / static_cast<double>(e.count[i]);
+  }
+}
+
 void Controller::estimate_velocity(SnapshotSlot& slot) {
   VelocityEstimate& e = *velocity_estimate_;
   const std::uint32_t n = slot.state.vertex_count;
-  const double dt_s = 1e-9 * static_cast<double>(slot.capture_time_ns - e.capture_time_ns);
+  const std::size_t window = static_cast<std::size_t>(config_.velocity_window);
+  const std::size_t capacity = std::max<std::size_t>(window, 2);
+  const auto& previous = e.history[e.newest];
+  const double dt_s =
+      1e-9 * static_cast<double>(slot.capture_time_ns - e.history_time_ns[e.newest]);
   // A new session, another vertex count, time going backwards or a gap that made the target
   // STALE: start over from this snapshot.
-  const bool continues = e.have_previous && e.session_id == slot.session_id &&
-                         e.vertex_count == n && dt_s > 0.0 && dt_s <= config_.modes.stale_after_s;
-  const double w = config_.velocity_smoothing;
-  const double v_max = config_.max_surface_speed_m_s;
+  bool continues = e.history_count > 0 && e.session_id == slot.session_id &&
+                   e.vertex_count == n && dt_s > 0.0 && dt_s <= config_.modes.stale_after_s;
   if (continues) {
+    // A vertex faster than max_surface_speed is a tracking jump, not motion: start over too.
+    const double v_max = config_.max_surface_speed_m_s;
+    for (std::uint32_t i = 0; i < n && continues; ++i) {
+      e.raw[i] = (slot.state.position[i] - previous[i]) / dt_s;
+      continues = e.raw[i].norm() <= v_max;
+    }
+  }
+  // The snapshot joins the history (the oldest leaves a full window).
+  e.newest = continues ? (e.newest + 1) % capacity : 0;
+  e.history_count = continues ? std::min(e.history_count + 1, capacity) : 1;
+  std::copy_n(slot.state.position.begin(), n, e.history[e.newest].begin());
+  e.history_time_ns[e.newest] = slot.capture_time_ns;
+  if (continues) {
+    smooth_over_triangles(std::span(e.raw.data(), n));
+    const double w = config_.velocity_smoothing;
     for (std::uint32_t i = 0; i < n; ++i) {
-      const geo::Vec3 v = (slot.state.position[i] - e.previous[i]) / dt_s;
-      e.raw[i] = v.norm() > v_max ? geo::Vec3::Zero() : v;
+      e.velocity_pressing[i] =
+          e.have_velocity ? (w * e.raw[i] + (1.0 - w) * e.velocity_pressing[i]).eval() : e.raw[i];
     }
-    // Deformation is smooth across the surface, tracking noise much less so: average each
-    // vertex's difference with the mean of every triangle it belongs to.
-    const geo::PatchTopology& topo = *producer_topology_;
-    for (std::int64_t pass = 0; pass < config_.velocity_spatial_passes; ++pass) {
-      std::fill_n(e.sum.begin(), n, geo::Vec3::Zero());
-      std::fill_n(e.count.begin(), n, std::uint16_t{0});
-      for (std::uint32_t k = 0; k < topo.triangle_count; ++k) {
-        const geo::Triangle& t = topo.triangles[k];
-        const geo::Vec3 mean = (e.raw[t[0]] + e.raw[t[1]] + e.raw[t[2]]) / 3.0;
-        for (const auto vi : t) {
-          e.sum[vi] += mean;
-          ++e.count[vi];
+    // Hovering: the slope of the fit through the history, or the average.
+    std::array<double, kMaxVelocityWindow> t{};
+    std::array<double, kMaxVelocityWindow> weight{};
+    const std::size_t m = e.history_count;
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::size_t at = (e.newest + capacity - (m - 1 - k)) % capacity;
+      t[k] = 1e-9 * static_cast<double>(e.history_time_ns[at] - slot.capture_time_ns);
+    }
+    if (window == 0 || m < 3 || !slope_weights(std::span(t.data(), m), std::span(weight.data(), m))) {
+      std::copy_n(window == 0 ? e.velocity_pressing.begin() : e.raw.begin(), n,
+                  e.velocity.begin());
+    } else {
+      for (std::uint32_t i = 0; i < n; ++i) {
+        geo::Vec3 v = geo::Vec3::Zero();
+        for (std::size_t k = 0; k < m; ++k) {
+          v += weight[k] * e.history[(e.newest + capacity - (m - 1 - k)) % capacity][i];
         }
+        e.fitted[i] = v;
       }
-      for (std::uint32_t i = 0; i < n; ++i)
-        if (e.count[i] > 0) e.raw[i] = e.sum[i] / static_cast<double>(e.count[i]);
+      smooth_over_triangles(std::span(e.fitted.data(), n));
+      std::copy_n(e.fitted.begin(), n, e.velocity.begin());
     }
-    for (std::uint32_t i = 0; i < n; ++i)
-      e.velocity[i] = e.have_velocity ? (w * e.raw[i] + (1.0 - w) * e.velocity[i]).eval() : e.raw[i];
   } else {
     std::fill_n(e.velocity.begin(), n, geo::Vec3::Zero());
+    std::fill_n(e.velocity_pressing.begin(), n, geo::Vec3::Zero());
   }
-  std::copy_n(slot.state.position.begin(), n, e.previous.begin());
   e.have_velocity = continues;
-  e.have_previous = true;
   e.vertex_count = n;
   e.session_id = slot.session_id;
-  e.capture_time_ns = slot.capture_time_ns;
   std::copy_n(e.velocity.begin(), n, slot.velocity.begin());
+  std::copy_n(e.velocity_pressing.begin(), n, slot.velocity_pressing.begin());
   slot.has_velocity = continues;
 }
 
@@ -551,7 +631,10 @@ bool Controller::plan_desired(Plan& plan_out) {
   PlanOptions options;
   options.curved_surface = config_.curved_surface;
   if (config_.extrapolate_max_s > 0.0 && snap_->has_velocity) {
-    options.vertex_velocity = snap_->velocity.data();
+    // Pressing when the last plan's offset was negative (plan_out is that plan until plan()).
+    const bool pressing = have_plan_ && plan_out.offset_m < 0.0;
+    options.vertex_velocity =
+        pressing ? snap_->velocity_pressing.data() : snap_->velocity.data();
     options.extrapolate_s =
         std::clamp(1e-9 * static_cast<double>(snapshot_age_ns_), 0.0, config_.extrapolate_max_s);
   }

@@ -130,8 +130,15 @@ struct ControllerConfig {
   /// by at most this long [s], with vertex velocities estimated from consecutive snapshots of
   /// a session (0: off, plan on the snapshot as captured).
   double extrapolate_max_s = 0.1;
+  /// Vertex velocities for the prediction while the tool hovers: the slope at the newest
+  /// snapshot of a least-squares quadratic in time through the session's last
+  /// `velocity_window` snapshots (3..kMaxVelocityWindow; 0: the exponential average below).
+  /// Unlike an average it does not lag a steadily changing motion.
+  std::int64_t velocity_window = 12;
   /// Weight of the newest snapshot difference in the exponentially averaged vertex velocity
-  /// (1: the last difference alone).
+  /// (1: the last difference alone): the estimate used while the planned offset is negative
+  /// (the tool pressing) — the surface under the tool then moves partly because of the tool,
+  /// and following that motion quickly closes a loop through the dent.
   double velocity_smoothing = 0.15;
   /// A vertex whose snapshot difference is faster than this restarts its velocity at zero
   /// (a tracking jump, not motion) [m/s].
@@ -222,6 +229,7 @@ struct TeachSample {
   double offset_m = 0.0;
 };
 
+inline constexpr std::size_t kMaxVelocityWindow = 16;  ///< snapshots in the velocity fit
 inline constexpr std::size_t kTelemetryCapacity = 1024;  ///< ticks (5 s at 200 Hz)
 inline constexpr std::size_t kMaxTeachSamples = proto::kMaxPathSegments;
 
@@ -238,7 +246,7 @@ enum class OfferStatus : std::uint8_t {
 struct Footprint {
   std::size_t controller_bytes = 0;  ///< the object itself (workspaces, rings, teach buffer)
   std::size_t topology_bytes = 0;    ///< 3 topology slots + the producer's copy
-  std::size_t snapshot_bytes = 0;    ///< 3 snapshot slots
+  std::size_t snapshot_bytes = 0;    ///< 3 snapshot slots + the producer's velocity estimate
   std::size_t task_bytes = 0;        ///< 3 task slots
   [[nodiscard]] std::size_t total() const {
     return controller_bytes + topology_bytes + snapshot_bytes + task_bytes;
@@ -331,20 +339,25 @@ class Controller {
     std::uint64_t sequence = 0;
     std::int64_t capture_time_ns = 0;
     std::array<geo::Vec3, geo::kMaxVertices> velocity{};  ///< per vertex [m/s], base frame
+    std::array<geo::Vec3, geo::kMaxVertices> velocity_pressing{};  ///< the average (pressing)
     bool has_velocity = false;  ///< velocity holds an estimate (not the session's first)
     bool valid = false;
   };
-  /// The producer's running vertex-velocity estimate (ControllerConfig::velocity_smoothing).
+  /// The producer's vertex-velocity estimates (ControllerConfig::velocity_window and
+  /// velocity_smoothing) from the session's last snapshots, the newest at history[newest].
   struct VelocityEstimate {
-    std::array<geo::Vec3, geo::kMaxVertices> previous{};  ///< last accepted positions
-    std::array<geo::Vec3, geo::kMaxVertices> velocity{};
-    std::array<geo::Vec3, geo::kMaxVertices> raw{};  ///< this difference, then smoothed
+    std::array<std::array<geo::Vec3, geo::kMaxVertices>, kMaxVelocityWindow> history{};
+    std::array<std::int64_t, kMaxVelocityWindow> history_time_ns{};
+    std::size_t history_count = 0;  ///< snapshots held, the newest included
+    std::size_t newest = 0;
+    std::array<geo::Vec3, geo::kMaxVertices> velocity{};           ///< the fit (hovering)
+    std::array<geo::Vec3, geo::kMaxVertices> velocity_pressing{};  ///< the average (pressing)
+    std::array<geo::Vec3, geo::kMaxVertices> raw{};     ///< the newest difference, smoothed
+    std::array<geo::Vec3, geo::kMaxVertices> fitted{};  ///< the fit's slope, smoothed
     std::array<geo::Vec3, geo::kMaxVertices> sum{};
     std::array<std::uint16_t, geo::kMaxVertices> count{};
     std::uint32_t vertex_count = 0;
     std::uint64_t session_id = 0;
-    std::int64_t capture_time_ns = 0;
-    bool have_previous = false;
     bool have_velocity = false;
   };
   struct TaskSlot {
@@ -354,6 +367,7 @@ class Controller {
 
   OfferStatus finish_snapshot_offer(SnapshotSlot& slot);
   void estimate_velocity(SnapshotSlot& slot);
+  void smooth_over_triangles(std::span<geo::Vec3> field);
   void take_inputs();
   void apply_request(std::int64_t now_ns);
   void update_mode(std::int64_t now_ns);

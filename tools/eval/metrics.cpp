@@ -254,7 +254,11 @@ ForceBandResult check_force_band(std::span<const ForceSample> still_a,
       made = true;
       r.first_contact_t_s = f.t_s;
     } else if (!f.in_contact && made) {
-      r.contact_lost_after_made = true;
+      if (f.offset_m < 0.0) {
+        r.contact_lost_after_made = true;
+      } else {
+        ++r.approach_breaks;
+      }
     }
     if (!f.in_contact || r.still_a.count < 2 || r.still_b.count < 2) continue;
     if (f.offset_m < lo || f.offset_m > hi) continue;

@@ -194,7 +194,11 @@ struct ForceBandResult {
   std::size_t samples_checked = 0;  ///< deforming in-contact samples compared with the band
   std::size_t outside_band = 0;     ///< of them, outside [low − tol, high + tol]
   double max_excess_n = 0.0;        ///< largest distance outside the band
+  /// Contact broken, once made, while the planned offset was below zero (pressing).
   bool contact_lost_after_made = false;
+  /// Contact broken again at a planned offset ≥ 0: the tool grazing the moving surface as the
+  /// ramp crosses it, meant to be above it. Reported, not a failure.
+  std::size_t approach_breaks = 0;
   double first_contact_t_s = -1.0;  ///< −1: never in contact
   double max_force_n = 0.0;
   bool above_limit = false;

@@ -416,6 +416,7 @@ ReportFiles write_paper_report(const std::string& dir, const PaperReport& paper,
         rj.set("outside_band", r.outside_band);
         rj.set("max_excess_n", r.max_excess_n);
         rj.set("contact_lost_after_made", r.contact_lost_after_made);
+        rj.set("approach_breaks", r.approach_breaks);
         rj.set("first_contact_t_s", r.first_contact_t_s >= 0 ? Json(r.first_contact_t_s) : Json());
         rj.set("max_force_n", r.max_force_n);
         rj.set("above_limit", r.above_limit);
@@ -442,13 +443,17 @@ ReportFiles write_paper_report(const std::string& dir, const PaperReport& paper,
   for (const ForcePanel& panel : paper.force) {
     for (std::size_t d = 0; d < panel.results.size(); ++d) {
       const eval::ForceBandResult& r = panel.results[d];
+      const std::string breaks =
+          r.approach_breaks == 0
+              ? std::string()
+              : fmt(" (broken %zu times while grazing at offset ≥ 0)", r.approach_breaks);
       md += fmt("- %s, %s: %s — %zu of %zu in-contact samples outside the still band (max "
-                "excess %.2f N), contact %s, max force %.2f N%s\n",
+                "excess %.2f N), contact %s%s, max force %.2f N%s\n",
                 panel.title.c_str(),
                 d < panel.deforming_labels.size() ? panel.deforming_labels[d].c_str() : "?",
                 r.passed() ? "PASS" : "FAIL", r.outside_band, r.samples_checked, r.max_excess_n,
-                r.contact_lost_after_made ? "LOST after it was made" : "kept",
-                r.max_force_n, r.above_limit ? " (ABOVE the limit)" : "");
+                r.contact_lost_after_made ? "LOST while pressing" : "kept while pressing",
+                breaks.c_str(), r.max_force_n, r.above_limit ? " (ABOVE the limit)" : "");
     }
   }
   md += files.plots_made ? "\n![Fig. 12](fig12.png)\n\n" : "\n" + files.plot_message + "\n\n";

@@ -209,7 +209,8 @@ struct RisingRun {
   std::vector<std::int64_t> age_ns;
 };
 
-RisingRun run_rising(const ControllerConfig& config, const geo::Vec3& velocity) {
+RisingRun run_rising(const ControllerConfig& config, const geo::Vec3& velocity,
+                     const geo::Vec3& acceleration = geo::Vec3::Zero()) {
   ControllerHarness h(config);
   start_tracking(h);
   const std::int64_t t0 = h.now_ns, age = 40 * rt::kNsPerMs;
@@ -220,7 +221,8 @@ RisingRun run_rising(const ControllerConfig& config, const geo::Vec3& velocity) 
     if (h.now_ns >= next_snapshot) {
       const double captured_s = 1e-9 * static_cast<double>(h.now_ns - age - t0);
       for (std::uint32_t v = 0; v < h.patch->state.vertex_count; ++v)
-        h.patch->state.position[v] = base[v] + captured_s * velocity;
+        h.patch->state.position[v] =
+            base[v] + captured_s * velocity + 0.5 * captured_s * captured_s * acceleration;
       EXPECT_EQ(h.offer_snapshot(age), OfferStatus::kOk);
       next_snapshot += kSnapshotPeriodNs;
     }
@@ -259,12 +261,45 @@ TEST(ControllerPrediction, ASteadilyMovingSurfaceIsPlannedWhereItIsAtTheTick) {
   EXPECT_GT(mean_lag, 0.5e-3);
 }
 
+TEST(ControllerPrediction, TheFitFollowsAnAcceleratingSurfaceWhereTheAverageLags) {
+  // The surface speeds up at a constant 0.05 m/s² (about the breathing balloon's peak radial
+  // acceleration at 0.5 Hz). The quadratic fit's slope at the newest snapshot is exact, so the
+  // planned point misses only the prediction's own linearity, a·age²/2; the exponential average
+  // (velocity_window = 0) lags the speed by about a·dt·(1 − w)/w.
+  const geo::Vec3 a(0.0, 0.0, 0.05);
+  const RisingRun still = run_rising(quiet_config(), geo::Vec3::Zero());
+  const RisingRun fit = run_rising(quiet_config(), geo::Vec3::Zero(), a);
+  ControllerConfig average_config = quiet_config();
+  average_config.velocity_window = 0;
+  const RisingRun average = run_rising(average_config, geo::Vec3::Zero(), a);
+  ASSERT_EQ(still.planned.size(), fit.planned.size());
+  double fit_excess = 0.0, fit_mean = 0.0, average_mean = 0.0;
+  int n = 0;
+  const int from = static_cast<int>(fit.planned.size()) / 2;  // the fit's window and the average's
+  for (std::size_t k = static_cast<std::size_t>(from); k < still.planned.size(); ++k, ++n) {
+    const double t = 1e-9 * static_cast<double>(still.tick_ns[k]);
+    const double age = 1e-9 * static_cast<double>(fit.age_ns[k]);
+    const geo::Vec3 truth = 0.5 * t * t * a;
+    const double e_fit = (fit.planned[k] - still.planned[k] - truth).norm();
+    fit_excess = std::max(fit_excess, e_fit - 0.5 * a.norm() * age * age);
+    fit_mean += e_fit;
+    average_mean += (average.planned[k] - still.planned[k] - truth).norm();
+  }
+  fit_mean /= n;
+  average_mean /= n;
+  std::printf("accelerating surface: mean planning error %.1f um with the fit, %.1f um with the "
+              "average\n", 1e6 * fit_mean, 1e6 * average_mean);
+  EXPECT_LT(fit_excess, 1e-6);
+  EXPECT_GT(average_mean, 4.0 * fit_mean);
+}
+
 // One vertex's jitter in one snapshot is spread over its neighbours before it becomes a velocity:
 // the hover point over that vertex is predicted much less far than from the raw difference.
 double lone_jitter_shift(std::int64_t passes, double extrapolate_max_s) {
   ControllerConfig c = quiet_config();
   c.velocity_spatial_passes = passes;
   c.extrapolate_max_s = extrapolate_max_s;
+  c.velocity_window = 0;  // the average, whose response to one difference is its weight
   ControllerHarness h(c);
   h.offer_topology();
   h.run(1.0, kSnapshotPeriodNs);  // hover over the seed vertex on a still surface

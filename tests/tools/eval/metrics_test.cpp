@@ -247,5 +247,26 @@ TEST(ForceBand, DetectsExcessForceLostContactAndLimit) {
   EXPECT_FALSE(r.passed());
 }
 
+TEST(ForceBand, ABreakWhileGrazingAtAPositiveOffsetIsCountedNotFailed) {
+  const auto a = ramp(80.0, 0.0), b = ramp(120.0, 0.0);
+  auto d = ramp(100.0, 0.0);
+  // The first contact is made at a planned offset just above zero and broken again there (the
+  // breathing surface touched on the approach), then pressing keeps it.
+  std::size_t first = 0;
+  while (d[first].offset_m >= 0.0) ++first;
+  ASSERT_GE(first, 2u);
+  d[first - 2].in_contact = true;
+  d[first - 2].force_n = 0.01;
+  const ForceBandResult r = check_force_band(a, b, d, 20.0, 0.0);
+  EXPECT_EQ(r.approach_breaks, 1u);
+  EXPECT_FALSE(r.contact_lost_after_made);
+  EXPECT_TRUE(r.passed());
+  // The same break while pressing fails.
+  auto pressing = ramp(100.0, 0.0);
+  pressing[first + 5].in_contact = false;
+  pressing[first + 5].force_n = 0.0;
+  EXPECT_TRUE(check_force_band(a, b, pressing, 20.0, 0.0).contact_lost_after_made);
+}
+
 }  // namespace
 }  // namespace imp::eval

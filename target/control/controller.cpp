@@ -142,13 +142,16 @@ void bind(config::Section& s, ControllerConfig& c) {
            "pressing (planned offset < 0, the surface under the tool moved partly by the tool): "
            "weight of the newest snapshot difference in the exponentially averaged vertex "
            "velocity (1: the last difference alone)");
+  s.number("velocity_pressing_blend", c.velocity_pressing_blend_m, {0.0, 0.1}, "m",
+           "the prediction passes from the hovering velocity estimate to the pressing one as "
+           "the planned offset falls from this to 0, linearly (0: at once below 0)");
   s.integer("velocity_spatial_passes", c.velocity_spatial_passes, {0, 100},
             "passes of averaging each vertex's snapshot difference with the means of its "
             "triangles before the time average (0: none; each pass reaches about one edge "
             "further)");
   s.number("max_surface_speed", c.max_surface_speed_m_s, {0.0, 10.0}, "m/s",
-           "a vertex moving faster than this between snapshots restarts its velocity at zero "
-           "(a tracking jump, not motion)");
+           "a vertex moving faster than this between snapshots is a tracking jump, not motion: "
+           "the velocity estimate restarts at zero from that snapshot");
   s.table(
       "modes", [&](config::Section& t) { bind(t, c.modes); },
       "mode thresholds and the behaviour in each mode");
@@ -195,6 +198,8 @@ std::string validate(const ControllerConfig& c) {
     e << "controller.extrapolate_max must be in [0, 1] s; ";
   if (!(c.velocity_smoothing > 0.0 && c.velocity_smoothing <= 1.0))
     e << "controller.velocity_smoothing must be in (0, 1]; ";
+  if (!(c.velocity_pressing_blend_m >= 0.0 && c.velocity_pressing_blend_m <= 0.1))
+    e << "controller.velocity_pressing_blend must be in [0, 0.1] m; ";
   if (c.velocity_window != 0 &&
       (c.velocity_window < 3 || c.velocity_window > static_cast<std::int64_t>(kMaxVelocityWindow)))
     e << "controller.velocity_window must be 0 or in [3, " << kMaxVelocityWindow << "]; ";
@@ -437,7 +442,14 @@ void Controller::estimate_velocity(SnapshotSlot& slot) {
         e.fitted[i] = v;
       }
       smooth_over_triangles(std::span(e.fitted.data(), n));
-      std::copy_n(e.fitted.begin(), n, e.velocity.begin());
+      // The fit along the vertex normal, the average along the surface: a depth cloud fixes
+      // where the surface is, much less where on it a material point is, so the tangential
+      // motion is the noisier estimate and keeps the average's heavier smoothing.
+      for (std::uint32_t i = 0; i < n; ++i) {
+        const geo::Vec3& nv = slot.state.normal[i];
+        const geo::Vec3& avg = e.velocity_pressing[i];
+        e.velocity[i] = nv * nv.dot(e.fitted[i]) + (avg - nv * nv.dot(avg));
+      }
     }
   } else {
     std::fill_n(e.velocity.begin(), n, geo::Vec3::Zero());
@@ -631,10 +643,9 @@ bool Controller::plan_desired(Plan& plan_out) {
   PlanOptions options;
   options.curved_surface = config_.curved_surface;
   if (config_.extrapolate_max_s > 0.0 && snap_->has_velocity) {
-    // Pressing when the last plan's offset was negative (plan_out is that plan until plan()).
-    const bool pressing = have_plan_ && plan_out.offset_m < 0.0;
-    options.vertex_velocity =
-        pressing ? snap_->velocity_pressing.data() : snap_->velocity.data();
+    options.vertex_velocity = snap_->velocity.data();
+    options.vertex_velocity_pressing = snap_->velocity_pressing.data();
+    options.pressing_blend_m = config_.velocity_pressing_blend_m;
     options.extrapolate_s =
         std::clamp(1e-9 * static_cast<double>(snapshot_age_ns_), 0.0, config_.extrapolate_max_s);
   }

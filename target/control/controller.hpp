@@ -140,8 +140,11 @@ struct ControllerConfig {
   /// (the tool pressing) — the surface under the tool then moves partly because of the tool,
   /// and following that motion quickly closes a loop through the dent.
   double velocity_smoothing = 0.15;
-  /// A vertex whose snapshot difference is faster than this restarts its velocity at zero
-  /// (a tracking jump, not motion) [m/s].
+  /// The prediction passes from the hovering estimate to the pressing one as the planned offset
+  /// falls from this to 0, linearly (0: at once below 0) [m].
+  double velocity_pressing_blend_m = 0.005;
+  /// A vertex whose snapshot difference is faster than this is a tracking jump, not motion:
+  /// the velocity estimate restarts at zero from that snapshot [m/s].
   double max_surface_speed_m_s = 0.5;
   /// Passes of averaging each vertex's snapshot difference with the means of its triangles
   /// before the time average (0: none). Each pass reaches about one edge further: on the dry

@@ -86,9 +86,18 @@ PlanStatus plan(const geo::PatchView& view, const Task& task, double t_s, Planne
   // The surface's own motion at the point, for the prediction to now (PlanOptions).
   geo::Vec3 surface_motion = geo::Vec3::Zero();
   if (options.vertex_velocity != nullptr) {
+    double pressing = 0.0;  // weight of the pressing field
+    if (options.vertex_velocity_pressing != nullptr) {
+      pressing = options.pressing_blend_m > 0.0
+                     ? std::clamp(1.0 - offset / options.pressing_blend_m, 0.0, 1.0)
+                     : (offset < 0.0 ? 1.0 : 0.0);
+    }
     const geo::Triangle& tri = view.triangle(loc.triangle);
-    for (std::size_t i = 0; i < 3; ++i)
-      surface_motion += loc.bary[static_cast<Eigen::Index>(i)] * options.vertex_velocity[tri[i]];
+    for (std::size_t i = 0; i < 3; ++i) {
+      geo::Vec3 v = options.vertex_velocity[tri[i]];
+      if (pressing > 0.0) v += pressing * (options.vertex_velocity_pressing[tri[i]] - v);
+      surface_motion += loc.bary[static_cast<Eigen::Index>(i)] * v;
+    }
     if (!surface_motion.allFinite()) surface_motion.setZero();
   }
   const geo::Vec3 r = (options.curved_surface

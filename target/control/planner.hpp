@@ -79,6 +79,10 @@ struct PlanOptions {
   /// the surface's motion Σ bᵢ vᵢ joins Plan::velocity.
   const geo::Vec3* vertex_velocity = nullptr;
   double extrapolate_s = 0.0;
+  /// A second velocity field for pressing (null: vertex_velocity throughout). It takes over as
+  /// the planned offset falls from pressing_blend_m to 0, linearly (0: at once below 0).
+  const geo::Vec3* vertex_velocity_pressing = nullptr;
+  double pressing_blend_m = 0.0;
 };
 
 /// Plans Σd at path time `t_s` [s] on the patch `view` (complete and validated).

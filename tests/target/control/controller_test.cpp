@@ -209,8 +209,10 @@ struct RisingRun {
   std::vector<std::int64_t> age_ns;
 };
 
+/// `growth_m_per_s2`: the sphere's radius also grows as ½·a·t² (every vertex moving along its
+/// radius, the breathing object's motion).
 RisingRun run_rising(const ControllerConfig& config, const geo::Vec3& velocity,
-                     const geo::Vec3& acceleration = geo::Vec3::Zero()) {
+                     double growth_m_per_s2 = 0.0) {
   ControllerHarness h(config);
   start_tracking(h);
   const std::int64_t t0 = h.now_ns, age = 40 * rt::kNsPerMs;
@@ -222,7 +224,8 @@ RisingRun run_rising(const ControllerConfig& config, const geo::Vec3& velocity,
       const double captured_s = 1e-9 * static_cast<double>(h.now_ns - age - t0);
       for (std::uint32_t v = 0; v < h.patch->state.vertex_count; ++v)
         h.patch->state.position[v] =
-            base[v] + captured_s * velocity + 0.5 * captured_s * captured_s * acceleration;
+            base[v] + captured_s * velocity +
+            0.5 * growth_m_per_s2 * captured_s * captured_s * (base[v] - test::kBalloonCenter).normalized();
       EXPECT_EQ(h.offer_snapshot(age), OfferStatus::kOk);
       next_snapshot += kSnapshotPeriodNs;
     }
@@ -262,14 +265,17 @@ TEST(ControllerPrediction, ASteadilyMovingSurfaceIsPlannedWhereItIsAtTheTick) {
 }
 
 TEST(ControllerPrediction, TheFitFollowsAnAcceleratingSurfaceWhereTheAverageLags) {
-  // The surface speeds up at a constant 0.05 m/s² (about the breathing balloon's peak radial
-  // acceleration at 0.5 Hz). The quadratic fit's slope at the newest snapshot is exact, so the
-  // planned point misses only the prediction's own linearity, a·age²/2; the exponential average
-  // (velocity_window = 0) lags the speed by about a·dt·(1 − w)/w.
-  const geo::Vec3 a(0.0, 0.0, 0.05);
-  const RisingRun still = run_rising(quiet_config(), geo::Vec3::Zero());
-  const RisingRun fit = run_rising(quiet_config(), geo::Vec3::Zero(), a);
-  ControllerConfig average_config = quiet_config();
+  // The sphere grows ever faster, at a constant 0.05 m/s² (about the breathing balloon's peak
+  // radial acceleration at 0.5 Hz). The quadratic fit's slope at the newest snapshot is exact,
+  // so the planned point misses only the prediction's own linearity, a·age²/2; the exponential
+  // average (velocity_window = 0) lags the speed by about a·dt·(1 − w)/w.
+  // (No spatial passes: averaging the radial vectors of a curved patch would shorten them.)
+  const double a = 0.05;
+  ControllerConfig fit_config = quiet_config();
+  fit_config.velocity_spatial_passes = 0;
+  const RisingRun still = run_rising(fit_config, geo::Vec3::Zero());
+  const RisingRun fit = run_rising(fit_config, geo::Vec3::Zero(), a);
+  ControllerConfig average_config = fit_config;
   average_config.velocity_window = 0;
   const RisingRun average = run_rising(average_config, geo::Vec3::Zero(), a);
   ASSERT_EQ(still.planned.size(), fit.planned.size());
@@ -279,9 +285,10 @@ TEST(ControllerPrediction, TheFitFollowsAnAcceleratingSurfaceWhereTheAverageLags
   for (std::size_t k = static_cast<std::size_t>(from); k < still.planned.size(); ++k, ++n) {
     const double t = 1e-9 * static_cast<double>(still.tick_ns[k]);
     const double age = 1e-9 * static_cast<double>(fit.age_ns[k]);
-    const geo::Vec3 truth = 0.5 * t * t * a;
+    const geo::Vec3 truth =
+        0.5 * a * t * t * (still.planned[k] - test::kBalloonCenter).normalized();
     const double e_fit = (fit.planned[k] - still.planned[k] - truth).norm();
-    fit_excess = std::max(fit_excess, e_fit - 0.5 * a.norm() * age * age);
+    fit_excess = std::max(fit_excess, e_fit - 0.5 * a * age * age);
     fit_mean += e_fit;
     average_mean += (average.planned[k] - still.planned[k] - truth).norm();
   }
@@ -289,7 +296,7 @@ TEST(ControllerPrediction, TheFitFollowsAnAcceleratingSurfaceWhereTheAverageLags
   average_mean /= n;
   std::printf("accelerating surface: mean planning error %.1f um with the fit, %.1f um with the "
               "average\n", 1e6 * fit_mean, 1e6 * average_mean);
-  EXPECT_LT(fit_excess, 1e-6);
+  EXPECT_LT(fit_excess, 5e-6);  // µm: the grown cap keeps its DCS and normals
   EXPECT_GT(average_mean, 4.0 * fit_mean);
 }
 

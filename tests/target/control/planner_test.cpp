@@ -154,6 +154,45 @@ TEST_F(PlannerTest, VertexVelocitiesPredictThePointAndJoinItsVelocity) {
   EXPECT_EQ(predicted.desired.position, now.desired.position);
 }
 
+TEST_F(PlannerTest, ThePressingVelocityFieldTakesOverAsTheOffsetFallsToZero) {
+  const geo::Vec3 hover(0.0, 0.0, 0.01), press(0.0, 0.0, 0.002);
+  std::vector<geo::Vec3> hovering(patch->state.vertex_count, hover);
+  std::vector<geo::Vec3> pressing(patch->state.vertex_count, press);
+  PlanOptions ahead;
+  ahead.vertex_velocity = hovering.data();
+  ahead.vertex_velocity_pressing = pressing.data();
+  ahead.pressing_blend_m = 0.005;
+  ahead.extrapolate_s = 0.05;
+  // The path's own offset is +3 cm; the profile moves the total to +6 mm, +2.5 mm and −1 mm.
+  const geo::Vec3 halfway = 0.5 * (hover + press);
+  for (const auto& [total, expected] :
+       {std::pair{0.006, hover}, std::pair{0.0025, halfway}, std::pair{-0.001, press}}) {
+    task.offset.start_m = total - 0.03;
+    PlanOptions still = ahead;
+    still.vertex_velocity = nullptr;
+    PlannerState s0, s1;
+    Plan now, predicted;
+    ASSERT_EQ(plan(patch->view(), task, 1.3, s0, now, still), PlanStatus::kOk);
+    ASSERT_EQ(plan(patch->view(), task, 1.3, s1, predicted, ahead), PlanStatus::kOk);
+    EXPECT_NEAR(predicted.offset_m, total, 1e-12);
+    EXPECT_NEAR((predicted.desired.position - now.desired.position - 0.05 * expected).norm(), 0.0,
+                1e-15)
+        << "offset " << total;
+  }
+  // Without a blend distance the pressing field takes over at once below zero.
+  ahead.pressing_blend_m = 0.0;
+  task.offset.start_m = 0.0001 - 0.03;
+  PlannerState s2;
+  Plan above;
+  ASSERT_EQ(plan(patch->view(), task, 1.3, s2, above, ahead), PlanStatus::kOk);
+  task.offset.start_m = -0.0001 - 0.03;
+  PlannerState s3;
+  Plan below;
+  ASSERT_EQ(plan(patch->view(), task, 1.3, s3, below, ahead), PlanStatus::kOk);
+  EXPECT_NEAR((above.desired.position - below.desired.position).z(),
+              0.05 * (hover - press).z() + 0.0002 * above.normal.z(), 1e-6);
+}
+
 TEST_F(PlannerTest, AClampedPointHasNoTwist) {
   ASSERT_EQ(paths::build_circle({0, 0}, 0.08, 0.05, 0.0, false, 0.0, task.path),
             paths::PathError::kOk);

@@ -65,6 +65,9 @@ constexpr const char* kHelp =
     "                       docs/scenarios.md) and exit; needs no --scenario\n"
     "  -h, --help           this text\n";
 
+/// Frames whose capture → published delay imp sim keeps for its summary (a ring).
+constexpr std::size_t kDelaySamples = 65536;
+
 int run_sim(int argc, char** argv) {
   std::string scenario_file;
   sim::RealtimeOptions rt;
@@ -191,7 +194,13 @@ int run_sim(int argc, char** argv) {
     void on_frame(const host::RgbdFrame& frame, const sim::FrameGroundTruth&) override {
       const std::int64_t capture_ns = simulation.start_monotonic_ns() + frame.capture_time_ns;
       (void)camera.publish(frame, capture_ns);
-      delay_ms.push_back(1e-6 * static_cast<double>(rt::monotonic_ns() - capture_ns));
+      const double delay = 1e-6 * static_cast<double>(rt::monotonic_ns() - capture_ns);
+      if (delay_ms.size() < kDelaySamples) {
+        delay_ms.push_back(delay);
+      } else {
+        delay_ms[frames % kDelaySamples] = delay;  // a ring: a long run keeps its memory
+      }
+      ++frames;
     }
     [[nodiscard]] double delay_percentile(double q) const {
       std::vector<double> v = delay_ms;
@@ -202,7 +211,9 @@ int run_sim(int argc, char** argv) {
     }
     const sim::RealtimeSimulation& simulation;
     host::CameraPublisher camera;
-    std::vector<double> delay_ms;  ///< per frame: capture (scene time) → published, rendering included
+    /// The last kDelaySamples frames: capture (scene time) → published, rendering included.
+    std::vector<double> delay_ms;
+    std::size_t frames = 0;
   };
   std::unique_ptr<Publisher> publisher;
   if (publish_frames) {

@@ -70,6 +70,8 @@ constexpr const char* kHelp =
     "                          (docs/security.md)\n"
     "  --seconds N             stop after N s of capture time (default: the whole recording,\n"
     "                          or the scenario's run.duration_s)\n"
+    "  --frame-timeout S       with --source dds: the run ends when no frame came for S s\n"
+    "                          (default 3; a link outage longer than that ends it too)\n"
     "  --overlapped            run the stages on two threads (frame k+1 segmented while frame\n"
     "                          k is tracked) instead of one after the other\n"
     "  --timing FILE           per-frame CSV: stage times [ms], quality, status\n"
@@ -85,6 +87,7 @@ struct Options {
   bool publish = false;
   std::string key_file;
   double seconds = -1.0;
+  double frame_timeout_s = 3.0;
   bool overlapped = false;
   std::string timing;
   bool quiet = false;
@@ -124,6 +127,8 @@ Options parse(int argc, char** argv, bool& help) {
       o.key_file = args.value();
     } else if (args.is("--seconds")) {
       o.seconds = args.number(1e-3, 1e9);
+    } else if (args.is("--frame-timeout")) {
+      o.frame_timeout_s = args.number(0.1, 3600.0);
     } else if (args.flag("--overlapped")) {
       o.overlapped = true;
     } else if (args.is("--timing")) {
@@ -459,7 +464,9 @@ int run_host(int argc, char** argv) {
           std::string("file://") + IMP_CLI_SOURCE_DIR + "/protocol/dds/cyclonedds-loopback.xml";
       ::setenv("CYCLONEDDS_URI", uri.c_str(), 0);
     }
-    auto d = std::make_unique<host::DdsFrameSource>();
+    host::DdsFrameSourceOptions dds_options;
+    dds_options.end_timeout_s = o.frame_timeout_s;
+    auto d = std::make_unique<host::DdsFrameSource>(dds_options);
     dds_source = d.get();
     source_owner = std::move(d);
     if (!o.quiet) std::fprintf(stderr, "imp host: waiting for camera frames over DDS\n");

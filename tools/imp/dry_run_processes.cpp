@@ -195,7 +195,9 @@ void ProcessChain::start(const ChainOptions& o) {
   host_argv.insert(host_argv.end(),
                    {imp, "host", "--source", "dds", "--config", o.pipeline_file, "--publish",
                     "--quiet", "--seconds", std::to_string(o.seconds), "--out",
-                    out + "/snapshots.bin"});
+                    out + "/snapshots.bin",
+                    // The run's length bounds it; a link outage must not end it.
+                    "--frame-timeout", "20"});
   if (!host.start(host_argv, out + "/host.out", out + "/host.out", error)) {
     throw std::runtime_error("imp host: " + error);
   }

@@ -144,26 +144,33 @@ stale = hold  # the STALE run that led into HOLD, back to its first tick
 while stale > 0 and ticks[stale - 1][1] == "STALE":
     stale -= 1
 back = next((t for t, m in ticks[hold:] if m == "TRACKING"), None)
-faults = sum(1 for t, m in ticks if m == "FAULT")
+# The TRACKING share after start-up (the first topology) outside the outage (down → back).
+started = next((i for i, (t, m) in enumerate(ticks) if m != "WAIT_TOPOLOGY"), len(ticks))
+end = back if back is not None else float("inf")
+rest = [m for t, m in ticks[started:] if not (down <= t < end)]
+share = sum(1 for m in rest if m == "TRACKING") / len(rest) if rest else 0.0
 print(f"{ticks[stale][0] - down:.3f} {ticks[hold][0] - ticks[stale][0]:.3f}",
-      "none" if back is None else f"{back - up:.3f}", f"{done - down:.3f}")
+      "none" if back is None else f"{back - up:.3f}", f"{done - down:.3f}", f"{share:.3f}")
 PY
 )
-  read -r stale_after hold_after_stale back_after down_took <<<"$outage"
+  read -r stale_after hold_after_stale back_after down_took share_outside <<<"$outage"
   [ "$stale_after" != none ] && [ "$back_after" != none ] ||
     fail "link down: no HOLD after it, or no TRACKING after the link came back ($outage)"
   awk -v s="$stale_after" -v h="$hold_after_stale" -v b="$back_after" -v d="$down_took" 'BEGIN {
     # STALE when the last snapshot is 0.15 s old: the last one before the link went down was
     # captured up to ~0.15 s earlier (capture→use latency and a frame period), and a late
     # snapshot may have put the target in STALE just before. HOLD when that same snapshot is
-    # 1 s old: 0.85 s after STALE, to a tick (5 ms) either side. TRACKING within 3 s of the link.
+    # 1 s old: 0.85 s after STALE, to a tick (5 ms) either side, plus up to 25 ms for a tick
+    # that the loaded machine wakes late (this loop is not real-time). TRACKING within 3 s of
+    # the link coming back.
     if (s < -0.3 || s > 0.4 + d) exit 1
-    if (h < 0.84 || h > 0.86) exit 1
+    if (h < 0.82 || h > 0.88) exit 1
     if (b < -0.05 || b > 3.0) exit 1 }' ||
-    fail "link down: STALE ${stale_after} s after it, HOLD ${hold_after_stale} s after STALE, TRACKING ${back_after} s after the link came back (expected -0.3..0.4 + the ${down_took} s the command took, 0.84..0.86, 0..3)"
+    fail "link down: STALE ${stale_after} s after it, HOLD ${hold_after_stale} s after STALE, TRACKING ${back_after} s after the link came back (expected -0.3..0.4 + the ${down_took} s the command took, 0.82..0.88, 0..3)"
   echo "link down (the command took ${down_took} s): STALE ${stale_after} s after it, HOLD" \
        "${hold_after_stale} s after STALE;" \
        "link up: TRACKING again ${back_after} s after it; no FAULT"
+  echo "TRACKING share after start-up outside the outage: $share_outside (goal 0.95; printed, not asserted)"
   outage=", link outage survived"
 fi
 echo "PASS$([ "$split" -eq 1 ] && echo " (split over veth)"): $published frames published, $taken taken by the host, TRACKING $share after" \

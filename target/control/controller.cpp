@@ -423,12 +423,14 @@ void Controller::estimate_velocity(SnapshotSlot& slot) {
           e.have_velocity ? (w * e.raw[i] + (1.0 - w) * e.velocity_pressing[i]).eval() : e.raw[i];
     }
     // Hovering: the slope of the fit through the history, or the average.
+    // The history oldest first: its slots and capture times relative to this snapshot's.
+    std::array<std::size_t, kMaxVelocityWindow> at{};
     std::array<double, kMaxVelocityWindow> t{};
     std::array<double, kMaxVelocityWindow> weight{};
     const std::size_t m = e.history_count;
     for (std::size_t k = 0; k < m; ++k) {
-      const std::size_t at = (e.newest + capacity - (m - 1 - k)) % capacity;
-      t[k] = 1e-9 * static_cast<double>(e.history_time_ns[at] - slot.capture_time_ns);
+      at[k] = (e.newest + capacity - (m - 1 - k)) % capacity;
+      t[k] = 1e-9 * static_cast<double>(e.history_time_ns[at[k]] - slot.capture_time_ns);
     }
     if (window == 0 || m < 3 || !slope_weights(std::span(t.data(), m), std::span(weight.data(), m))) {
       std::copy_n(window == 0 ? e.velocity_pressing.begin() : e.raw.begin(), n,
@@ -436,9 +438,7 @@ void Controller::estimate_velocity(SnapshotSlot& slot) {
     } else {
       for (std::uint32_t i = 0; i < n; ++i) {
         geo::Vec3 v = geo::Vec3::Zero();
-        for (std::size_t k = 0; k < m; ++k) {
-          v += weight[k] * e.history[(e.newest + capacity - (m - 1 - k)) % capacity][i];
-        }
+        for (std::size_t k = 0; k < m; ++k) v += weight[k] * e.history[at[k]][i];
         e.fitted[i] = v;
       }
       smooth_over_triangles(std::span(e.fitted.data(), n));

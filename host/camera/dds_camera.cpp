@@ -180,18 +180,10 @@ FrameStatus DdsFrameSource::next(RgbdFrame& frame) {
       s.last_sequence = frame.sequence;
       s.any = true;
       ++s.counters.received;
-      const double age_ms = 1e-6 * static_cast<double>(rt::monotonic_ns() - frame.capture_time_ns);
-      const double transport_ms =
-          1e-6 * static_cast<double>(dds_time() - s.reader.info().source_timestamp);
-      Counters& c = s.counters;
-      if (c.taken_age_ms.size() < Counters::kTimingSamples) {
-        c.taken_age_ms.push_back(age_ms);
-        c.transport_ms.push_back(transport_ms);
-      } else {
-        const std::size_t at = (c.received - 1) % Counters::kTimingSamples;
-        c.taken_age_ms[at] = age_ms;
-        c.transport_ms[at] = transport_ms;
-      }
+      s.counters.taken_age_ms.add(
+          1e-6 * static_cast<double>(rt::monotonic_ns() - frame.capture_time_ns));
+      s.counters.transport_ms.add(
+          1e-6 * static_cast<double>(dds_time() - s.reader.info().source_timestamp));
       return FrameStatus::kFrame;
     }
     const std::int64_t now = rt::monotonic_ns();

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "host/camera/frame_source.hpp"
+#include "shared/rt/recent_samples.hpp"
 #include "host/camera/rgbd_frame.hpp"
 #include "protocol/dds/messages.hpp"
 
@@ -77,14 +78,13 @@ class DdsFrameSource final : public FrameSource {
     std::uint64_t rejected = 0;  ///< invalid samples
     std::uint64_t gaps = 0;      ///< frames missing between the sequence numbers received
     std::string last_rejection;
-    /// The last kTimingSamples frames returned (a ring, so a long run keeps its memory): each
-    /// one's age when taken, this machine's CLOCK_MONOTONIC minus the capture time (rendering or
-    /// exposure, publishing and transport: the latency before the pipeline) …
-    std::vector<double> taken_age_ms;
+    /// Of the last 65 536 frames returned: each one's age when taken, this machine's
+    /// CLOCK_MONOTONIC minus the capture time (rendering or exposure, publishing and transport:
+    /// the latency before the pipeline) …
+    rt::RecentSamples taken_age_ms;
     /// … and the time from its publication (the writer's source timestamp) to the take, on
     /// CLOCK_REALTIME: the transport, when both processes share this machine's clock.
-    std::vector<double> transport_ms;
-    static constexpr std::size_t kTimingSamples = 65536;
+    rt::RecentSamples transport_ms;
   };
   [[nodiscard]] const Counters& counters() const;
 

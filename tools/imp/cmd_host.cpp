@@ -28,6 +28,7 @@
 #include "shared/auth/hmac.hpp"
 #endif
 #include "shared/rt/clock.hpp"
+#include "shared/rt/recent_samples.hpp"
 #include "tools/imp/command.hpp"
 #include "tools/sim/gravity_hold.hpp"
 #include "tools/sim/scenario.hpp"
@@ -150,14 +151,6 @@ Options parse(int argc, char** argv, bool& help) {
   return o;
 }
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  const auto k =
-      static_cast<std::size_t>(std::clamp(q, 0.0, 1.0) * static_cast<double>(v.size() - 1));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
-}
-
 /// Collects the pipeline's outputs: the file, the timing CSV, statistics, the progress line.
 class Recorder {
  public:
@@ -225,8 +218,8 @@ class Recorder {
                    "tracking %.1f ms   ",
                    static_cast<unsigned long long>(frames_),
                    static_cast<double>(out.capture_time_ns - first_capture_ns_) * 1e-9,
-                   static_cast<unsigned long long>(snapshots_), percentile(stage_ms_[5], 0.5),
-                   percentile(stage_ms_[2], 0.5));
+                   static_cast<unsigned long long>(snapshots_), rt::quantile(stage_ms_[5], 0.5),
+                   rt::quantile(stage_ms_[2], 0.5));
     }
   }
 
@@ -258,8 +251,8 @@ class Recorder {
 #endif
     std::fprintf(stderr, "  stage          median ms   p99 ms\n");
     for (std::size_t k = 0; k < 7; ++k) {
-      std::fprintf(stderr, "  %-13s %9.2f %9.2f\n", names[k], percentile(stage_ms_[k], 0.5),
-                   percentile(stage_ms_[k], 0.99));
+      std::fprintf(stderr, "  %-13s %9.2f %9.2f\n", names[k], rt::quantile(stage_ms_[k], 0.5),
+                   rt::quantile(stage_ms_[k], 0.99));
     }
     std::fprintf(stderr,
                  "  counters: rejected %llu, segmentation lost %llu, no data %llu, tracking lost "
@@ -528,8 +521,8 @@ int run_host(int argc, char** argv) {
       std::fprintf(stderr,
                    "  camera frame age when taken (capture -> host): median %.2f ms, p99 %.2f ms;"
                    " of it published -> taken (transport): median %.2f ms, p99 %.2f ms\n",
-                   percentile(c.taken_age_ms, 0.5), percentile(c.taken_age_ms, 0.99),
-                   percentile(c.transport_ms, 0.5), percentile(c.transport_ms, 0.99));
+                   c.taken_age_ms.quantile(0.5), c.taken_age_ms.quantile(0.99),
+                   c.transport_ms.quantile(0.5), c.transport_ms.quantile(0.99));
     }
   }
 #endif

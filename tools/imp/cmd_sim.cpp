@@ -3,7 +3,6 @@
 // wall clock, or stepped on a virtual clock as fast as the CPU allows.
 #include <signal.h>
 
-#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
@@ -11,12 +10,12 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
-#include <vector>
 
 #if IMP_HAVE_DDS
 #include "host/camera/dds_camera.hpp"
 #endif
 #include "shared/rt/clock.hpp"
+#include "shared/rt/recent_samples.hpp"
 #include "tools/imp/command.hpp"
 #include "tools/sim/gravity_hold.hpp"
 #include "tools/sim/realtime.hpp"
@@ -64,9 +63,6 @@ constexpr const char* kHelp =
     "  --print-reference    print the reference of every scenario key (Markdown, as in\n"
     "                       docs/scenarios.md) and exit; needs no --scenario\n"
     "  -h, --help           this text\n";
-
-/// Frames whose capture → published delay imp sim keeps for its summary (a ring).
-constexpr std::size_t kDelaySamples = 65536;
 
 int run_sim(int argc, char** argv) {
   std::string scenario_file;
@@ -194,26 +190,12 @@ int run_sim(int argc, char** argv) {
     void on_frame(const host::RgbdFrame& frame, const sim::FrameGroundTruth&) override {
       const std::int64_t capture_ns = simulation.start_monotonic_ns() + frame.capture_time_ns;
       (void)camera.publish(frame, capture_ns);
-      const double delay = 1e-6 * static_cast<double>(rt::monotonic_ns() - capture_ns);
-      if (delay_ms.size() < kDelaySamples) {
-        delay_ms.push_back(delay);
-      } else {
-        delay_ms[frames % kDelaySamples] = delay;  // a ring: a long run keeps its memory
-      }
-      ++frames;
-    }
-    [[nodiscard]] double delay_percentile(double q) const {
-      std::vector<double> v = delay_ms;
-      if (v.empty()) return 0.0;
-      const auto at = static_cast<std::ptrdiff_t>(q * static_cast<double>(v.size() - 1));
-      std::nth_element(v.begin(), v.begin() + at, v.end());
-      return v[static_cast<std::size_t>(at)];
+      delay_ms.add(1e-6 * static_cast<double>(rt::monotonic_ns() - capture_ns));
     }
     const sim::RealtimeSimulation& simulation;
     host::CameraPublisher camera;
-    /// The last kDelaySamples frames: capture (scene time) → published, rendering included.
-    std::vector<double> delay_ms;
-    std::size_t frames = 0;
+    /// Of the last 65 536 frames: capture (scene time) → published, rendering included.
+    rt::RecentSamples delay_ms;
   };
   std::unique_ptr<Publisher> publisher;
   if (publish_frames) {
@@ -253,7 +235,7 @@ int run_sim(int argc, char** argv) {
                 publisher->camera.failed() > 0 ? ": " : "", publisher->camera.last_error().c_str());
     std::printf("imp sim: capture -> published (rendering and serialising): median %.2f ms, "
                 "p99 %.2f ms\n",
-                publisher->delay_percentile(0.5), publisher->delay_percentile(0.99));
+                publisher->delay_ms.quantile(0.5), publisher->delay_ms.quantile(0.99));
   }
 #endif
   return 0;

@@ -7,6 +7,7 @@
 
 #include "shared/rt/clock.hpp"
 #include "shared/rt/histogram.hpp"
+#include "shared/rt/recent_samples.hpp"
 #include "shared/rt/spsc_ring.hpp"
 #include "shared/rt/triple_buffer.hpp"
 
@@ -90,6 +91,32 @@ TEST(Clock, SecondsAndNanosecondsRoundTrip) {
   const std::int64_t a = monotonic_ns();
   sleep_until_ns(a + 2 * kNsPerMs);
   EXPECT_GE(monotonic_ns() - a, 2 * kNsPerMs);
+}
+
+}  // namespace
+}  // namespace imp::rt
+
+namespace imp::rt {
+namespace {
+
+TEST(RecentSamples, QuantilesAreExactOverTheSamplesKept) {
+  RecentSamples s(1000);
+  EXPECT_TRUE(s.empty());
+  EXPECT_EQ(s.quantile(0.5), 0.0);
+  for (int i = 100; i >= 1; --i) s.add(i);  // 1..100, in reverse
+  EXPECT_EQ(s.quantile(0.0), 1.0);
+  EXPECT_EQ(s.quantile(0.5), 50.0);   // nearest rank below: index 49 of 0..99
+  EXPECT_EQ(s.quantile(0.99), 99.0);  // index 98
+  EXPECT_EQ(s.quantile(1.0), 100.0);
+  EXPECT_EQ(quantile({3.0, 1.0, 2.0}, 0.5), 2.0);
+}
+
+TEST(RecentSamples, ALongRunKeepsOnlyTheLastCapacitySamples) {
+  RecentSamples s(10);
+  for (int i = 0; i < 1000; ++i) s.add(i < 990 ? 1e6 : i);  // the last ten: 990..999
+  EXPECT_EQ(s.added(), 1000u);
+  EXPECT_EQ(s.quantile(0.0), 990.0);
+  EXPECT_EQ(s.quantile(1.0), 999.0);
 }
 
 }  // namespace

@@ -35,6 +35,9 @@ void bind(config::Section& s, FemTrackerConfig& c) {
            "weight of the point -> nearest vertex correspondences relative to vertex -> points");
   s.number("vertex_neighbourhood", c.vertex_neighbourhood_m, {1e-4, 0.1}, "m",
            "tangential radius of the points that make a vertex's point-to-plane target");
+  s.boolean("curvature_correction", c.curvature_correction,
+            "read the points' normal offsets against the rest shape's curvature at the vertex "
+            "(off: against its tangent plane, which sinks convex surfaces by the points' sag)");
   s.integer_as("min_support_points", c.min_support_points, {1, 1000},
                "a vertex needs this many points around it (within vertex_neighbourhood and the "
                "gate) to get a data term");
@@ -95,6 +98,9 @@ namespace {
 constexpr double kNearM = 0.01;         // z-buffer near plane [m]
 constexpr int kRotationIterations = 3;  // Müller iterations per update (warm-started)
 constexpr double kRotationTolerance = 1e-7;
+// Bound of the measured normal curvature [1/m] (radius ≥ 1 cm): a folded or degenerate 1-ring
+// must not turn the sag correction into a large offset.
+constexpr double kMaxCurvature1pm = 100.0;
 
 void check_config(const FemTrackerConfig& c) {
   const auto bad = [](const std::string& what) {
@@ -175,8 +181,10 @@ struct FemTracker::Impl {
   std::vector<Vec3> plane_point, plane_normal;  // vertex → cloud targets (for the residual)
   std::vector<std::uint8_t> has_plane, point_to_point;
   std::vector<double> target_weight;
-  std::vector<Vec3> c2m_sum;
-  std::vector<double> c2m_weight;
+  std::vector<double> c2m_sum, c2m_weight;
+  // Surface 1-rings (CSR over surface vertices) and the rest shape's normal curvature on them.
+  std::vector<int> ring_offset, ring;
+  std::vector<double> rest_curvature;
   // Cloud, as doubles, valid points only.
   std::vector<Vec3> pts;
   std::vector<double> pw;
@@ -221,11 +229,15 @@ struct FemTracker::Impl {
     const std::size_t m = surface.vertex_count();
     vis.assign(m, 0);
     plane_point.assign(m, Vec3::Zero());
-    plane_normal = c2m_sum = vertex_pos = plane_point;
+    plane_normal = vertex_pos = plane_point;
     has_plane.assign(m, 0);
     point_to_point.assign(m, 0);
     target_weight.assign(m, 0.0);
+    c2m_sum.assign(m, 0.0);
     c2m_weight.assign(m, 0.0);
+    rest_curvature.assign(m, 0.0);
+    build_rings();
+    measure_rest_curvature();
     k_el = model.pattern();
     a = model.pattern();
     cg.resize(n);
@@ -249,6 +261,62 @@ struct FemTracker::Impl {
     compute_vertex_normals(x, surface, normals);
     need_registration = true;
     bad_frames = 0;
+  }
+
+  /// The 1-ring of every surface vertex (the vertices it shares an edge with), as CSR.
+  void build_rings() {
+    const std::size_t m = surface.vertex_count();
+    std::vector<std::vector<int>> lists(m);
+    for (const auto& t : surface.triangles) {
+      for (std::size_t c = 0; c < 3; ++c) {
+        const int i = surface.node_to_vertex[static_cast<std::size_t>(t[c])];
+        const int j = surface.node_to_vertex[static_cast<std::size_t>(t[(c + 1) % 3])];
+        lists[static_cast<std::size_t>(i)].push_back(j);
+        lists[static_cast<std::size_t>(j)].push_back(i);
+      }
+    }
+    ring_offset.assign(m + 1, 0);
+    ring.clear();
+    for (std::size_t s = 0; s < m; ++s) {
+      auto& l = lists[s];
+      std::sort(l.begin(), l.end());
+      l.erase(std::unique(l.begin(), l.end()), l.end());
+      ring.insert(ring.end(), l.begin(), l.end());
+      ring_offset[s + 1] = static_cast<int>(ring.size());
+    }
+  }
+
+  /// Normal curvature of the rest shape at every surface vertex, isotropic least squares over
+  /// its 1-ring: neighbour j at tangential distance tⱼ and normal offset dnⱼ fits dn = −κt²/2,
+  /// κ = −2 Σ dnⱼtⱼ² / Σ tⱼ⁴ (positive on a convex surface, 1/R on a sphere). Measured once on
+  /// the rest shape, not on the tracked one: a vertex above its neighbours would read a larger
+  /// curvature there, which would lift its targets and feed its own noise back.
+  void measure_rest_curvature() {
+    std::vector<Vec3> rest_normals(rest.nodes.size(), Vec3::Zero());
+    compute_vertex_normals(rest.nodes, surface, rest_normals);
+    for (std::size_t s = 0; s < surface.vertex_count(); ++s) {
+      rest_curvature[s] = 0.0;
+      const auto node = static_cast<std::size_t>(surface.vertex_nodes[s]);
+      const Vec3& ni = rest_normals[node];
+      double num = 0.0, den = 0.0;
+      for (int r = ring_offset[s]; r < ring_offset[s + 1]; ++r) {
+        const auto nj = static_cast<std::size_t>(
+            surface.vertex_nodes[static_cast<std::size_t>(ring[static_cast<std::size_t>(r)])]);
+        const Vec3 d = rest.nodes[nj] - rest.nodes[node];
+        const double dn = d.dot(ni);
+        const double t2 = d.squaredNorm() - dn * dn;
+        num += dn * t2;
+        den += t2 * t2;
+      }
+      if (den > 0.0 && std::isfinite(num / den))
+        rest_curvature[s] = std::clamp(-2.0 * num / den, -kMaxCurvature1pm, kMaxCurvature1pm);
+    }
+  }
+
+  /// Curvature of vertex s now: the rest shape's, grown with the rest scale (0 when the
+  /// correction is off).
+  [[nodiscard]] double curvature(std::size_t s) const {
+    return cfg.curvature_correction ? rest_curvature[s] / model.rest_scale() : 0.0;
   }
 
   [[nodiscard]] std::size_t free_vertex_count() const {
@@ -376,6 +444,7 @@ struct FemTracker::Impl {
       const auto node = static_cast<std::size_t>(surface.vertex_nodes[s]);
       const Vec3& xi = x[node];
       const Vec3& ni = normals[node];
+      const double half_kappa = 0.5 * curvature(s);
       double sg = 0.0, sw = 0.0, swd = 0.0;
       int support = 0;
       double best = reach2;
@@ -387,8 +456,9 @@ struct FemTracker::Impl {
           best = d2;
           best_j = j;
         }
-        const double dn = d.dot(ni);
-        const double t2 = d2 - dn * dn;
+        const double dn_plane = d.dot(ni);
+        const double t2 = d2 - dn_plane * dn_plane;
+        const double dn = dn_plane + half_kappa * t2;  // offset from the curved surface
         if (t2 > rho * rho || std::abs(dn) > gate) return;
         const double g = std::exp(-0.5 * t2 / sigma2);
         ++support;
@@ -483,7 +553,7 @@ struct FemTracker::Impl {
     if (cfg.cloud_to_mesh_weight > 0.0 && accepted > 0) {
       for (std::size_t s = 0; s < surface.vertex_count(); ++s) {
         vertex_pos[s] = x[static_cast<std::size_t>(surface.vertex_nodes[s])];
-        c2m_sum[s].setZero();
+        c2m_sum[s] = 0.0;
         c2m_weight[s] = 0.0;
       }
       // Only vertices the cloud supports (a vertex → cloud target) take point → vertex pairs.
@@ -503,8 +573,11 @@ struct FemTracker::Impl {
         });
         pair_vertex[j] = best < reach2 ? static_cast<int>(best_s) : -1;
         if (pair_vertex[j] < 0) continue;
-        pair_dn[j] = (pts[j] - vertex_pos[best_s])
-                         .dot(normals[static_cast<std::size_t>(surface.vertex_nodes[best_s])]);
+        // Normal offset from the curved surface through the vertex (measure_rest_curvature()).
+        const Vec3 d = pts[j] - vertex_pos[best_s];
+        const double dn =
+            d.dot(normals[static_cast<std::size_t>(surface.vertex_nodes[best_s])]);
+        pair_dn[j] = dn + 0.5 * curvature(best_s) * (d.squaredNorm() - dn * dn);
         scratch.push_back(std::abs(pair_dn[j]));
       }
       // Own robust gate: these normal offsets are tighter than the vertex → cloud distances.
@@ -517,7 +590,7 @@ struct FemTracker::Impl {
           continue;
         }
         const auto vs = static_cast<std::size_t>(pair_vertex[j]);
-        c2m_sum[vs] += pw[j] * (pts[j] - vertex_pos[vs]);
+        c2m_sum[vs] += pw[j] * pair_dn[j];
         c2m_weight[vs] += pw[j];
         ++accepted;
       }
@@ -531,7 +604,7 @@ struct FemTracker::Impl {
         const double kw = kc * std::min(1.0, c2m_weight[s]);
         const Vec3& n = normals[node];
         kd[node] += kw * n * n.transpose();
-        fd[node] += kw * n.dot(c2m_sum[s] / c2m_weight[s]) * n;
+        fd[node] += kw * (c2m_sum[s] / c2m_weight[s]) * n;
       }
     }
     return accepted;

@@ -13,8 +13,8 @@
 //      to the camera than the vertex by more than `occlusion_tolerance_m`;
 //   4. data-driven update, `iterations` times: correspondences both ways between the cloud and
 //      the visible surface vertices (vertex → nearby points as a point-to-plane target; point →
-//      nearest visible vertex), gated against outliers (a robust scale of the residuals) and
-//      weighted by the cloud's per-point weights (which fall off near the mask contour); one
+//      nearest visible vertex; optionally read against the rest shape's curvature), gated
+//      against outliers (a robust scale of the residuals) and weighted by the cloud's per-point weights (which fall off near the mask contour); one
 //      Newton step of the implicit Euler equations
 //        (M + h·C + h²·(K + K_d)) Δx = M (x̃ − x) + h² (f_elastic + f_data) − h·C (x − x_n),
 //      C = α M + β K, solved by PCG warm-started from the current estimate (the prediction on
@@ -63,6 +63,14 @@ struct FemTrackerConfig {
   double cloud_to_mesh_weight = 0.25;
   /// Radius of the neighbourhood whose points make a vertex's point-to-plane target [m].
   double vertex_neighbourhood_m = 0.004;
+  /// Measure the points' normal offsets from the curved surface through the vertex instead of
+  /// from its tangent plane: a point at tangential distance t counts with offset dn + κt²/2, κ
+  /// the rest shape's least-squares normal curvature over the vertex's 1-ring divided by the
+  /// rest scale. The plane reading sinks every vertex of a convex surface by the mean sag of its
+  /// points (t²/2R). Off by default: on the simulated balloon it removes that bias (visible
+  /// vertices −0.080 → −0.013 mm, planning r −12 %) but moves the tracked dome sideways and the
+  /// azimuth errors grow by 10–18 % (docs/tracking.md).
+  bool curvature_correction = false;
   /// A vertex gets a data term only with this many points around it (stray points and
   /// outliers alone do not make a vertex visible).
   int min_support_points = 3;

@@ -42,14 +42,16 @@ struct SequenceStats {
   double worst_base_motion_m = 0.0;
   double registration_error_m = 0.0;
   double worst_residual_m = 0.0;
+  double mean_visible_error_m = 0.0;  ///< signed radial error, visible patch vertices, all frames
   std::size_t frames_checked = 0;
   std::size_t bad_status = 0;
   std::size_t outliers_rejected = 0;
 };
 
 SequenceStats run_sequence(const BalloonScene& scene, const FemTrackerConfig& cfg, int frames,
-                           int settle_frames, bool with_depth, double patch_angle_rad = 0.8) {
-  const TetMesh mesh = balloon_mesh();
+                           int settle_frames, bool with_depth, double patch_angle_rad = 0.8,
+                           double edge_m = 0.022) {
+  const TetMesh mesh = balloon_mesh(edge_m);
   FemTracker tracker(mesh, pose_at(scene.centre_m), cfg);
   const SurfaceMesh& surface = tracker.surface();
   // Vertex neighbours on the surface, for the roughness measure.
@@ -69,6 +71,8 @@ SequenceStats run_sequence(const BalloonScene& scene, const FemTrackerConfig& cf
   const CameraModel camera = scene.camera();
   SequenceStats st;
   std::vector<double> err(surface.vertex_count());
+  double visible_error_sum = 0.0;
+  std::size_t visible_error_count = 0;
   for (int k = 0; k < frames; ++k) {
     const double t = k / 30.0;
     const auto f = make_frame(scene, t, with_depth, rng);
@@ -99,6 +103,8 @@ SequenceStats run_sequence(const BalloonScene& scene, const FemTrackerConfig& cf
       if (dir.z() < std::cos(patch_angle_rad)) continue;
       ++nfree;
       if (out.visible[s] != 0) {
+        visible_error_sum += err[s];
+        ++visible_error_count;
         sum2 += err[s] * err[s];
         ++nv;
         st.worst_visible_max_m = std::max(st.worst_visible_max_m, std::abs(err[s]));
@@ -146,6 +152,8 @@ SequenceStats run_sequence(const BalloonScene& scene, const FemTrackerConfig& cf
           std::max(st.worst_visible_rms_m, std::sqrt(sum2 / static_cast<double>(nv)));
   }
   st.mean_occluded_fraction /= static_cast<double>(std::max<std::size_t>(1, st.frames_checked));
+  st.mean_visible_error_m =
+      visible_error_sum / static_cast<double>(std::max<std::size_t>(1, visible_error_count));
   return st;
 }
 
@@ -210,6 +218,27 @@ TEST(FemTracker, WithoutTheGrowthPriorOccludedVerticesStayBoundedAndSmooth) {
   EXPECT_LT(s.worst_occluded_max_m, 1.5 * (scene.r_max_m - scene.r_min_m));
   EXPECT_LT(s.worst_occluded_roughness_m, 3.0e-3);
   EXPECT_EQ(s.worst_base_motion_m, 0.0);
+}
+
+// Read against the tangent plane, a vertex's points on a convex surface lie below it by their
+// sag t²/2R, so the tracked dome sinks into the balloon; read against the rest shape's curvature
+// the bias goes. A still balloon (R = 10 cm, the rest size) with depth noise, no occluder, on
+// the 1.5 cm mesh of the dry run.
+TEST(FemTracker, CurvatureCorrectionRemovesTheInwardBiasOfTheVisibleDome) {
+  BalloonScene scene;
+  scene.r_max_m = scene.r_min_m;
+  scene.occluder = false;
+  FemTrackerConfig plane;
+  plane.curvature_correction = false;
+  FemTrackerConfig curved;
+  curved.curvature_correction = true;
+  const SequenceStats p = run_sequence(scene, plane, 30, 10, false, 0.8, 0.015);
+  const SequenceStats c = run_sequence(scene, curved, 30, 10, false, 0.8, 0.015);
+  std::printf("mean visible radial error: tangent plane %+.4f mm, curvature %+.4f mm\n",
+              1e3 * p.mean_visible_error_m, 1e3 * c.mean_visible_error_m);
+  EXPECT_LT(p.mean_visible_error_m, -0.03e-3);  // the bias being removed is there
+  EXPECT_LT(std::abs(c.mean_visible_error_m), 0.5 * std::abs(p.mean_visible_error_m));
+  EXPECT_LT(c.worst_visible_rms_m, 0.5e-3);
 }
 
 TEST(FemTracker, RigidPreRegistrationRecoversAnOffsetPose) {

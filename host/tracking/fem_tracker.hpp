@@ -67,9 +67,10 @@ struct FemTrackerConfig {
   /// from its tangent plane: a point at tangential distance t counts with offset dn + κt²/2, κ
   /// the rest shape's least-squares normal curvature over the vertex's 1-ring divided by the
   /// rest scale. The plane reading sinks every vertex of a convex surface by the mean sag of its
-  /// points (t²/2R). Off by default: on the simulated balloon it removes that bias (visible
-  /// vertices −0.080 → −0.013 mm, planning r −12 %) but moves the tracked dome sideways and the
-  /// azimuth errors grow by 10–18 % (docs/tracking.md).
+  /// points (t²/2R). On in the dry run's pipeline (tools/dryrun/pipeline.toml), where it removes
+  /// that bias (visible vertices −0.080 → −0.013 mm, planning r −12 %); off by default because
+  /// with the default 2-ring patch normals it made the azimuth errors up to 18 % worse
+  /// (docs/tracking.md).
   bool curvature_correction = false;
   /// A vertex gets a data term only with this many points around it (stray points and
   /// outliers alone do not make a vertex visible).

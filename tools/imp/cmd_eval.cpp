@@ -50,6 +50,8 @@ constexpr const char* kHelp =
     "  --seconds N        simulated seconds per run (default: 20; Fig. 12 runs: 18)\n"
     "  --only LIST        paper: comma-separated parts to run: table1,table2,table3,fig12\n"
     "  --pipeline FILE    host pipeline TOML (default tools/dryrun/pipeline.toml)\n"
+    "  --controller FILE  controller TOML, table [controller] (default: built-in;\n"
+    "                     docs/configuration.md; Fig. 12 sets the normal stiffness itself)\n"
     "  --jobs N           paper: runs at a time, each on its own thread (default: the online\n"
     "                     CPUs, at most 4; every run is deterministic, so N changes only the\n"
     "                     wall time)\n"
@@ -340,6 +342,7 @@ int run_paper(const std::vector<std::string>& parts, Runner& runner, const std::
 int run_eval(int argc, char** argv) {
   std::string scenario_file, task_file, out_dir = "eval-report";
   std::string pipeline_file = source_file("tools/dryrun/pipeline.toml");
+  std::string controller_file;
   std::vector<std::string> parts;
   bool paper = false, json = false, plots = true;
   Runner runner;
@@ -357,6 +360,8 @@ int run_eval(int argc, char** argv) {
       task_file = args.value();
     } else if (args.is("--pipeline")) {
       pipeline_file = args.value();
+    } else if (args.is("--controller")) {
+      controller_file = args.value();
     } else if (args.is("--out")) {
       out_dir = args.value();
     } else if (args.is("--seconds")) {
@@ -387,6 +392,7 @@ int run_eval(int argc, char** argv) {
     }
   }
   runner.pipeline = host::load_pipeline_config(pipeline_file);
+  if (!controller_file.empty()) runner.controller = dryrun::load_controller_config(controller_file);
   if (paper) {
     if (!scenario_file.empty()) throw std::invalid_argument("paper and --scenario exclude each other");
     return run_paper(parts, runner, out_dir, json, plots);

@@ -689,7 +689,8 @@ class Documenter final : public Section {
 }  // namespace
 
 std::string Issue::to_string() const {
-  std::string s = file + ": " + key;
+  std::string s = file;
+  if (!key.empty()) s += ": " + key;  // a whole-file issue (unreadable, bad TOML) has no key
   if (!value.empty()) s += " = " + value;
   return s + ": " + message;
 }

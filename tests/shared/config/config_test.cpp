@@ -202,7 +202,7 @@ TEST(Config, ABrokenParserAssumptionIsAnErrorInEveryBuild) {
   // breaks that (found by task_config_fuzz). Its checks are kept on in release builds too and a
   // failed one is reported, not assumed.
   const std::string e = error_of("k=66-------- 6,---------l-------0:::::::2");
-  EXPECT_NE(e.find("test.toml: : malformed TOML: the parser stopped on its internal check"),
+  EXPECT_NE(e.find("test.toml: malformed TOML: the parser stopped on its internal check"),
             std::string::npos)
       << e;
 }
@@ -220,7 +220,7 @@ TEST(Config, MissingFileIsAClearError) {
     load_file("/nonexistent/x.toml", [](Section&) {});
     FAIL();
   } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/x.toml: : cannot open"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("/nonexistent/x.toml: cannot open the file for reading"), std::string::npos)
         << e.what();
   }
 }

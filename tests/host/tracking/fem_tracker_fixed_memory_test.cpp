@@ -13,7 +13,13 @@
 namespace imp::host {
 namespace {
 
-TEST(FemTrackerFixedMemory, TrackingFramesAllocateNothingOnceWarm) {
+// Both readings of the data term: the tangent plane (the default) and the curvature-corrected
+// one of the dry run's pipeline.
+class FemTrackerFixedMemory : public ::testing::TestWithParam<bool> {};
+
+TEST_P(FemTrackerFixedMemory, TrackingFramesAllocateNothingOnceWarm) {
+  FemTrackerConfig config;
+  config.curvature_correction = GetParam();
   const testing::BalloonScene scene;
   std::mt19937 rng(2);
   std::vector<testing::SyntheticFrame> frames;
@@ -22,7 +28,7 @@ TEST(FemTrackerFixedMemory, TrackingFramesAllocateNothingOnceWarm) {
   HemisphereSpec spec;
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
   pose.translation() = scene.centre_m;
-  FemTracker tracker(mesh_solid_hemisphere(spec), pose, FemTrackerConfig{});
+  FemTracker tracker(mesh_solid_hemisphere(spec), pose, config);
   const CameraModel camera = scene.camera();
   std::int64_t t_ns = 0;
   const auto run = [&](const testing::SyntheticFrame& f) {
@@ -56,6 +62,11 @@ TEST(FemTrackerFixedMemory, TrackingFramesAllocateNothingOnceWarm) {
     EXPECT_EQ(guard.counts().allocations, 0u);
   }
 }
+
+INSTANTIATE_TEST_SUITE_P(DataTerm, FemTrackerFixedMemory, ::testing::Bool(),
+                         [](const ::testing::TestParamInfo<bool>& p) {
+                           return p.param ? "CurvatureCorrected" : "TangentPlane";
+                         });
 
 }  // namespace
 }  // namespace imp::host

@@ -1,6 +1,7 @@
 #include "host/tracking/fem_tracker.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -9,6 +10,7 @@
 
 #include <Eigen/SVD>
 
+#include "host/dem/mesh_adjacency.hpp"
 #include "host/fem/corotational_model.hpp"
 #include "host/fem/pcg_solver.hpp"
 #include "host/tracking/depth_render.hpp"
@@ -182,8 +184,7 @@ struct FemTracker::Impl {
   std::vector<std::uint8_t> has_plane, point_to_point;
   std::vector<double> target_weight;
   std::vector<double> c2m_sum, c2m_weight;
-  // Surface 1-rings (CSR over surface vertices) and the rest shape's normal curvature on them.
-  std::vector<int> ring_offset, ring;
+  // The rest shape's normal curvature at each surface vertex (measure_rest_curvature()).
   std::vector<double> rest_curvature;
   // Cloud, as doubles, valid points only.
   std::vector<Vec3> pts;
@@ -236,7 +237,6 @@ struct FemTracker::Impl {
     c2m_sum.assign(m, 0.0);
     c2m_weight.assign(m, 0.0);
     rest_curvature.assign(m, 0.0);
-    build_rings();
     measure_rest_curvature();
     k_el = model.pattern();
     a = model.pattern();
@@ -263,29 +263,6 @@ struct FemTracker::Impl {
     bad_frames = 0;
   }
 
-  /// The 1-ring of every surface vertex (the vertices it shares an edge with), as CSR.
-  void build_rings() {
-    const std::size_t m = surface.vertex_count();
-    std::vector<std::vector<int>> lists(m);
-    for (const auto& t : surface.triangles) {
-      for (std::size_t c = 0; c < 3; ++c) {
-        const int i = surface.node_to_vertex[static_cast<std::size_t>(t[c])];
-        const int j = surface.node_to_vertex[static_cast<std::size_t>(t[(c + 1) % 3])];
-        lists[static_cast<std::size_t>(i)].push_back(j);
-        lists[static_cast<std::size_t>(j)].push_back(i);
-      }
-    }
-    ring_offset.assign(m + 1, 0);
-    ring.clear();
-    for (std::size_t s = 0; s < m; ++s) {
-      auto& l = lists[s];
-      std::sort(l.begin(), l.end());
-      l.erase(std::unique(l.begin(), l.end()), l.end());
-      ring.insert(ring.end(), l.begin(), l.end());
-      ring_offset[s + 1] = static_cast<int>(ring.size());
-    }
-  }
-
   /// Normal curvature of the rest shape at every surface vertex, isotropic least squares over
   /// its 1-ring: neighbour j at tangential distance tⱼ and normal offset dnⱼ fits dn = −κt²/2,
   /// κ = −2 Σ dnⱼtⱼ² / Σ tⱼ⁴ (positive on a convex surface, 1/R on a sphere). Measured once on
@@ -294,14 +271,21 @@ struct FemTracker::Impl {
   void measure_rest_curvature() {
     std::vector<Vec3> rest_normals(rest.nodes.size(), Vec3::Zero());
     compute_vertex_normals(rest.nodes, surface, rest_normals);
+    std::vector<std::array<int, 3>> triangles;  // over surface vertices
+    triangles.reserve(surface.triangles.size());
+    for (const auto& t : surface.triangles) {
+      triangles.push_back({surface.node_to_vertex[static_cast<std::size_t>(t[0])],
+                           surface.node_to_vertex[static_cast<std::size_t>(t[1])],
+                           surface.node_to_vertex[static_cast<std::size_t>(t[2])]});
+    }
+    const dem::MeshAdjacency rings(surface.vertex_count(), triangles);
     for (std::size_t s = 0; s < surface.vertex_count(); ++s) {
       rest_curvature[s] = 0.0;
       const auto node = static_cast<std::size_t>(surface.vertex_nodes[s]);
       const Vec3& ni = rest_normals[node];
       double num = 0.0, den = 0.0;
-      for (int r = ring_offset[s]; r < ring_offset[s + 1]; ++r) {
-        const auto nj = static_cast<std::size_t>(
-            surface.vertex_nodes[static_cast<std::size_t>(ring[static_cast<std::size_t>(r)])]);
+      for (const std::int32_t j : rings.neighbours(s)) {
+        const auto nj = static_cast<std::size_t>(surface.vertex_nodes[static_cast<std::size_t>(j)]);
         const Vec3 d = rest.nodes[nj] - rest.nodes[node];
         const double dn = d.dot(ni);
         const double t2 = d.squaredNorm() - dn * dn;

@@ -14,7 +14,8 @@
 //   4. data-driven update, `iterations` times: correspondences both ways between the cloud and
 //      the visible surface vertices (vertex → nearby points as a point-to-plane target; point →
 //      nearest visible vertex; optionally read against the rest shape's curvature), gated
-//      against outliers (a robust scale of the residuals) and weighted by the cloud's per-point weights (which fall off near the mask contour); one
+//      against outliers (a robust scale of the residuals) and weighted by the cloud's
+//      per-point weights (which fall off near the mask contour); one
 //      Newton step of the implicit Euler equations
 //        (M + h·C + h²·(K + K_d)) Δx = M (x̃ − x) + h² (f_elastic + f_data) − h·C (x − x_n),
 //      C = α M + β K, solved by PCG warm-started from the current estimate (the prediction on
@@ -67,10 +68,10 @@ struct FemTrackerConfig {
   /// from its tangent plane: a point at tangential distance t counts with offset dn + κt²/2, κ
   /// the rest shape's least-squares normal curvature over the vertex's 1-ring divided by the
   /// rest scale. The plane reading sinks every vertex of a convex surface by the mean sag of its
-  /// points (t²/2R). On in the dry run's pipeline (tools/dryrun/pipeline.toml), where it removes
-  /// that bias (visible vertices −0.080 → −0.013 mm, planning r −12 %); off by default because
-  /// with the default 2-ring patch normals it made the azimuth errors up to 18 % worse
-  /// (docs/tracking.md).
+  /// points (t²/2R). On in the dry run's pipeline (tools/dryrun/pipeline.toml), where it
+  /// removes that bias (visible vertices −0.080 → −0.013 mm, planning r 8–16 % lower); off by
+  /// default because with the default 2-ring patch normals it made the azimuth errors up to
+  /// 18 % worse (docs/tracking.md).
   bool curvature_correction = false;
   /// A vertex gets a data term only with this many points around it (stray points and
   /// outliers alone do not make a vertex visible).

@@ -1,7 +1,6 @@
 #include "host/tracking/fem_tracker.hpp"
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -271,22 +270,14 @@ struct FemTracker::Impl {
   void measure_rest_curvature() {
     std::vector<Vec3> rest_normals(rest.nodes.size(), Vec3::Zero());
     compute_vertex_normals(rest.nodes, surface, rest_normals);
-    std::vector<std::array<int, 3>> triangles;  // over surface vertices
-    triangles.reserve(surface.triangles.size());
-    for (const auto& t : surface.triangles) {
-      triangles.push_back({surface.node_to_vertex[static_cast<std::size_t>(t[0])],
-                           surface.node_to_vertex[static_cast<std::size_t>(t[1])],
-                           surface.node_to_vertex[static_cast<std::size_t>(t[2])]});
-    }
-    const dem::MeshAdjacency rings(surface.vertex_count(), triangles);
+    const TriangleMesh compact = to_triangle_mesh(rest.nodes, surface);  // vertex s = node s
+    const dem::MeshAdjacency rings(compact.vertices.size(), compact.triangles);
     for (std::size_t s = 0; s < surface.vertex_count(); ++s) {
       rest_curvature[s] = 0.0;
-      const auto node = static_cast<std::size_t>(surface.vertex_nodes[s]);
-      const Vec3& ni = rest_normals[node];
+      const Vec3& ni = rest_normals[static_cast<std::size_t>(surface.vertex_nodes[s])];
       double num = 0.0, den = 0.0;
       for (const std::int32_t j : rings.neighbours(s)) {
-        const auto nj = static_cast<std::size_t>(surface.vertex_nodes[static_cast<std::size_t>(j)]);
-        const Vec3 d = rest.nodes[nj] - rest.nodes[node];
+        const Vec3 d = compact.vertices[static_cast<std::size_t>(j)] - compact.vertices[s];
         const double dn = d.dot(ni);
         const double t2 = d.squaredNorm() - dn * dn;
         num += dn * t2;

@@ -191,7 +191,7 @@ class Recorder {
                        : k == 4 ? t.snapshot_s
                        : k == 5 ? t.total_s()
                                 : t.front_cpu_s + t.back_cpu_s;
-      stage_ms_[static_cast<std::size_t>(k)].push_back(v * 1e3);
+      stage_ms_[static_cast<std::size_t>(k)].add(v * 1e3);
     }
     if (timing_.is_open()) {
       std::string error = out.error;
@@ -218,8 +218,8 @@ class Recorder {
                    "tracking %.1f ms   ",
                    static_cast<unsigned long long>(frames_),
                    static_cast<double>(out.capture_time_ns - first_capture_ns_) * 1e-9,
-                   static_cast<unsigned long long>(snapshots_), rt::quantile(stage_ms_[5], 0.5),
-                   rt::quantile(stage_ms_[2], 0.5));
+                   static_cast<unsigned long long>(snapshots_), stage_ms_[5].quantile(0.5),
+                   stage_ms_[2].quantile(0.5));
     }
   }
 
@@ -251,8 +251,8 @@ class Recorder {
 #endif
     std::fprintf(stderr, "  stage          median ms   p99 ms\n");
     for (std::size_t k = 0; k < 7; ++k) {
-      std::fprintf(stderr, "  %-13s %9.2f %9.2f\n", names[k], rt::quantile(stage_ms_[k], 0.5),
-                   rt::quantile(stage_ms_[k], 0.99));
+      std::fprintf(stderr, "  %-13s %9.2f %9.2f\n", names[k], stage_ms_[k].quantile(0.5),
+                   stage_ms_[k].quantile(0.99));
     }
     std::fprintf(stderr,
                  "  counters: rejected %llu, segmentation lost %llu, no data %llu, tracking lost "
@@ -326,7 +326,7 @@ class Recorder {
   std::int64_t limit_ns_;
   std::int64_t first_capture_ns_ = -1;
   std::uint64_t frames_ = 0;
-  std::array<std::vector<double>, 7> stage_ms_;
+  std::array<rt::RecentSamples, 7> stage_ms_;  // the last 65 536 frames per stage
   std::string last_error_;
   std::chrono::steady_clock::time_point last_progress_{};
 };

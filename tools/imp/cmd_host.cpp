@@ -481,7 +481,8 @@ int run_host(int argc, char** argv) {
   std::unique_ptr<host::OverlappedPipeline> overlapped;
   if (o.overlapped) {
     overlapped = std::make_unique<host::OverlappedPipeline>(
-        pipeline, [&recorder](const host::PipelineOutput& out) { recorder.on_output(out); });
+        pipeline, [&recorder](const host::PipelineOutput& out) { recorder.on_output(out); },
+        /*drop_when_busy=*/live);
   }
   host::RgbdFrame frame;
   while (true) {

@@ -2,11 +2,12 @@
 # imp dry-run --processes: imp sim (camera frames over DDS, actuators on a CAN Unix socket),
 # imp host --source dds --publish and imp-target as three processes in real time, 30 s. Checks
 # that the loop closed across the processes: frames published and taken, snapshots used, the
-# target tracking, never in FAULT, bounded errors. The share of TRACKING ticks after start-up is
-# printed, not asserted: it follows the host's frame rate, a timing figure that a shared
-# machine's load moves (goal: 95 %). Tick timing is compared with an idle loop measured in the
-# same run (cyclictest at the same period and the same, normal, scheduling class): the target's
-# ticks may be late only about as often as the machine delays an idle loop.
+# target tracking, never in FAULT, bounded errors, and in TRACKING for at least 95 % of the
+# ticks while the host runs: from the first tick after the topology to the first use of the
+# host's last snapshot (after it the host has stopped, by design, and the target ages into STALE
+# and HOLD), outside the outage of a split run. Tick timing is compared with an idle loop
+# measured in the same run (cyclictest at the same period and the same, normal, scheduling
+# class): the target's ticks may be late only about as often as the machine delays an idle loop.
 #
 # Split when this machine allows it (root and `ip netns`; tests/tools/imp/split_link.sh): imp
 # host in one network namespace, imp sim and imp-target in another, joined by a veth pair, each
@@ -83,9 +84,6 @@ grep -q "accepted 1 topologies" "$DIR/target.out" || fail "the target got no top
 modes=$(grep "  modes:" "$DIR/target.out")
 count() { sed -n "s/.* $1=\([0-9]*\).*/\1/p" <<<"$modes"; }
 [ "$(count FAULT)" -eq 0 ] || fail "ticks in FAULT"
-after_start=$(( $(count TRACKING) + $(count STALE) + $(count HOLD) ))
-share=$(awk -v t="$(count TRACKING)" -v n="$after_start" 'BEGIN { printf "%.3f", n ? t / n : 0 }')
-echo "TRACKING share after start-up: $share (goal 0.95; printed, not asserted)"
 evaluated=$(sed -n 's/.*"evaluated_ticks": \([0-9]*\).*/\1/p' "$DIR/results.json")
 [ "${evaluated:-0}" -ge $((SECONDS_RUN * 50)) ] || fail "only ${evaluated:-0} evaluated ticks"
 r_imp=$(sed -n 's/^| r IMP \[cm\] | \([0-9.]*\) .*/\1/p' "$DIR/summary.md")
@@ -129,6 +127,36 @@ if [ "${idle_n:-0}" -gt 0 ]; then
 else
   echo "cyclictest not available: tick timing not compared"
 fi
+# The TRACKING share while the host runs (see the top), from the target's telemetry; with a
+# DOWN time (split run), the outage from it to the first TRACKING tick after the HOLD it causes
+# is left out. Prints "share ticks" or "none 0" when there is no window.
+tracking_share() {
+  python3 - "$DIR/telemetry.csv" "$@" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+ticks = [(int(r["t_ns"]) / 1e9, r["mode"], int(r["snapshot_sequence"])) for r in rows]
+started = next((t for t, m, _ in ticks if m != "WAIT_TOPOLOGY"), None)
+last = max((q for _, _, q in ticks), default=0)
+ended = next((t for t, _, q in ticks if q == last and last > 0), None)
+skip = (0.0, 0.0)
+if len(sys.argv) > 2:
+    down = int(sys.argv[2]) / 1e9
+    hold = next((i for i, (t, m, _) in enumerate(ticks) if t >= down and m == "HOLD"), None)
+    back = (next((t for t, m, _ in ticks[hold:] if m == "TRACKING"), None)
+            if hold is not None else None)
+    skip = (down, back if back is not None else float("inf"))
+if started is None or ended is None:
+    print("none 0"); sys.exit()
+window = [m for t, m, _ in ticks if started <= t < ended and not (skip[0] <= t < skip[1])]
+n = len(window)
+print(f"{sum(1 for m in window if m == 'TRACKING') / n:.3f} {n}" if n else "none 0")
+PY
+}
+read -r share share_ticks <<<"$(tracking_share ${t_down:+"$t_down"})"
+awk -v s="$share" 'BEGIN { exit !(s != "none" && s >= 0.95) }' ||
+  fail "TRACKING share while the host ran: $share of $share_ticks ticks (goal 0.95)"
+echo "TRACKING share while the host ran$([ "$split" -eq 1 ] && echo ", outside the outage"):" \
+     "$share of $share_ticks ticks (goal 0.95)"
 outage=""
 if [ "$split" -eq 1 ]; then
   # The outage on the target's own clock: its telemetry stamps every tick on CLOCK_MONOTONIC,
@@ -144,16 +172,11 @@ stale = hold  # the STALE run that led into HOLD, back to its first tick
 while stale > 0 and ticks[stale - 1][1] == "STALE":
     stale -= 1
 back = next((t for t, m in ticks[hold:] if m == "TRACKING"), None)
-# The TRACKING share after start-up (the first topology) outside the outage (down → back).
-started = next((i for i, (t, m) in enumerate(ticks) if m != "WAIT_TOPOLOGY"), len(ticks))
-end = back if back is not None else float("inf")
-rest = [m for t, m in ticks[started:] if not (down <= t < end)]
-share = sum(1 for m in rest if m == "TRACKING") / len(rest) if rest else 0.0
 print(f"{ticks[stale][0] - down:.3f} {ticks[hold][0] - ticks[stale][0]:.3f}",
-      "none" if back is None else f"{back - up:.3f}", f"{done - down:.3f}", f"{share:.3f}")
+      "none" if back is None else f"{back - up:.3f}", f"{done - down:.3f}")
 PY
 )
-  read -r stale_after hold_after_stale back_after down_took share_outside <<<"$outage"
+  read -r stale_after hold_after_stale back_after down_took <<<"$outage"
   [ "$stale_after" != none ] && [ "$back_after" != none ] ||
     fail "link down: no HOLD after it, or no TRACKING after the link came back ($outage)"
   awk -v s="$stale_after" -v h="$hold_after_stale" -v b="$back_after" -v d="$down_took" 'BEGIN {
@@ -170,8 +193,8 @@ PY
   echo "link down (the command took ${down_took} s): STALE ${stale_after} s after it, HOLD" \
        "${hold_after_stale} s after STALE;" \
        "link up: TRACKING again ${back_after} s after it; no FAULT"
-  echo "TRACKING share after start-up outside the outage: $share_outside (goal 0.95; printed, not asserted)"
   outage=", link outage survived"
 fi
-echo "PASS$([ "$split" -eq 1 ] && echo " (split over veth)"): $published frames published, $taken taken by the host, TRACKING $share after" \
-     "start-up, $evaluated ticks evaluated, IMP r RMSE $r_imp cm, Robot $r_robot cm$outage"
+echo "PASS$([ "$split" -eq 1 ] && echo " (split over veth)"): $published frames published," \
+     "$taken taken by the host, TRACKING $share while the host ran, $evaluated ticks evaluated," \
+     "IMP r RMSE $r_imp cm, Robot $r_robot cm$outage"

@@ -74,7 +74,8 @@ constexpr const char* kHelp =
     "  --frame-timeout S       with --source dds: the run ends when no frame came for S s\n"
     "                          (default 3; a link outage longer than that ends it too)\n"
     "  --overlapped            run the stages on two threads (frame k+1 segmented while frame\n"
-    "                          k is tracked) instead of one after the other\n"
+    "                          k is tracked) instead of one after the other; on --source dds\n"
+    "                          a frame arriving while one waits replaces it (latest wins)\n"
     "  --timing FILE           per-frame CSV: stage times [ms], quality, status\n"
     "  --quiet                 no progress line\n"
     "  -h, --help              this text\n";

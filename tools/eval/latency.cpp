@@ -458,6 +458,9 @@ std::string format_latency(const LatencyRun& run, const LatencyOptions& options)
                   static_cast<unsigned long long>(c.count));
     out += b;
   }
+  if (!run.loop.chain.empty()) {
+    out += "\nwhere capture to use went (the processes' own figures):\n" + run.loop.chain;
+  }
   out += "\nloop measured: " + run.loop.label + "\n";
   std::snprintf(b, sizeof b, "missed deadlines (ticks > 1 period late, skipped): %llu\n",
                 static_cast<unsigned long long>(run.loop.missed_deadlines));
@@ -495,6 +498,7 @@ Json latency_json(const LatencyRun& run, const LatencyOptions& options) {
   j.set("p99_ratio", run.cyclictest_ran ? Json(run.p99_ratio) : Json());
   j.set("p99_within_1_2x", run.cyclictest_ran ? Json(run.p99_ratio <= 1.2) : Json());
   j.set("capture_to_use", run.loop.capture_to_use ? stats_json(*run.loop.capture_to_use) : Json());
+  j.set("capture_to_use_chain", run.loop.chain.empty() ? Json() : Json(run.loop.chain));
   return j;
 }
 

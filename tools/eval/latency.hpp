@@ -69,6 +69,9 @@ struct LoopResult {
   std::string notes;                   ///< settings not obtained (mlockall …)
   /// kProcesses: camera capture → the first tick that used the snapshot [µs].
   std::optional<LatencyStats> capture_to_use;
+  /// kProcesses: where capture → use went, as the simulator and the host print it (rendering
+  /// and serialising; the frame's age when the host took it; the host's own stage times).
+  std::string chain;
 };
 /// Runs the reference loop for options.seconds. Throws std::runtime_error when SCHED_FIFO
 /// cannot be set.

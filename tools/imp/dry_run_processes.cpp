@@ -384,6 +384,20 @@ eval::LoopResult run_processes_loop(const eval::LatencyOptions& o, const Process
   r.wake = eval::stats_from_samples_ns(std::move(wake), o.histogram_max_us);
   r.compute = eval::stats_from_samples_ns(std::move(compute), o.histogram_max_us);
   r.capture_to_use = eval::stats_from_samples_ns(std::move(capture), o.histogram_max_us);
+  const std::string sim_out = eval::read_file(chain.out + "/sim.out");
+  const std::string host_out = eval::read_file(chain.out + "/host.out");
+  // The host's lines start with two spaces: "  camera frame age …", "  total  MEDIAN  P99".
+  std::string age = lines_with(host_out, "  camera frame age");
+  if (!age.empty()) age = "imp host: " + age.substr(2);
+  double total_median = 0.0, total_p99 = 0.0;
+  char total[160] = "";
+  if (std::sscanf(lines_with(host_out, "  total ").c_str(), " total %lf %lf", &total_median,
+                  &total_p99) == 2) {
+    std::snprintf(total, sizeof total,
+                  "imp host: frame taken -> snapshot out: median %.2f ms, p99 %.2f ms\n",
+                  total_median, total_p99);
+  }
+  r.chain = lines_with(sim_out, "capture -> published") + age + total;
   r.notes = lines_with(eval::read_file(chain.out + "/target.out"), "real-time:");
   if (!r.notes.empty() && r.notes.back() == '\n') r.notes.pop_back();
   return r;

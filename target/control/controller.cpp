@@ -126,6 +126,14 @@ void bind(config::Section& s, ControllerConfig& c) {
             "TRACKING: damp the tool's velocity relative to the path's, -K_D (v_e - v_d), so a "
             "moving desired pose is followed without lag; false damps the absolute velocity, "
             "-K_D v_e (the desired pose at rest is the same either way)");
+  s.number("friction_compensation", c.friction_compensation.scale, {0.0, 2.0}, "",
+           "TRACKING: the URDF's joint friction and viscous damping along the desired joint "
+           "velocity (damped least squares of J qd = v_d) as feed-forward torques, times this "
+           "(1: the model's values; 0: off)");
+  s.number("friction_velocity_scale", c.friction_compensation.velocity_scale_rad_s,
+           {1e-4, 1.0}, "rad/s",
+           "joint speed w0 of the feed-forward friction's tanh(qd / w0): below it the sign of "
+           "the friction is smoothed, so a desired motion that stops does not chatter");
   s.boolean("curved_surface", c.curved_surface,
             "plan on the snapshot's surface curved through its vertex normals (Phong "
             "tessellation, shape 1/2), which removes the flat triangles' sagitta; false: the flat "
@@ -194,6 +202,11 @@ std::string validate(const ControllerConfig& c) {
   if (c.safety.bus_send_fault_ticks < 1)
     e << "controller.safety.bus_send_fault_ticks must be >= 1; ";
   if (!gains_valid(c.gains)) e << "controller.gains: a gain is negative or not finite; ";
+  if (!(c.friction_compensation.scale >= 0.0 && c.friction_compensation.scale <= 2.0))
+    e << "controller.friction_compensation must be in [0, 2]; ";
+  if (!(c.friction_compensation.velocity_scale_rad_s >= 1e-4 &&
+        c.friction_compensation.velocity_scale_rad_s <= 1.0))
+    e << "controller.friction_velocity_scale must be in [1e-4, 1] rad/s; ";
   if (!(c.extrapolate_max_s >= 0.0 && c.extrapolate_max_s <= 1.0))
     e << "controller.extrapolate_max must be in [0, 1] s; ";
   if (!(c.velocity_smoothing > 0.0 && c.velocity_smoothing <= 1.0))
@@ -855,7 +868,9 @@ Mode Controller::tick(std::int64_t now_ns, std::int64_t wake_latency_ns) {
     if (law != LawStatus::kOk) {
       fault(FaultCause::kRobotModel);
     } else {
-      tau_ = law_.tau_nm;
+      // v_d is zero unless Σd follows the plan: then the joints' friction on that motion too.
+      tau_ = law_.tau_nm +
+             joint_friction_torques(model_, ws_, desired_twist_, config_.friction_compensation);
     }
   }
 

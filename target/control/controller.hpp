@@ -59,6 +59,7 @@
 #include "shared/rt/spsc_ring.hpp"
 #include "shared/rt/triple_buffer.hpp"
 #include "target/bus/joint_bus.hpp"
+#include "target/control/joint_friction.hpp"
 #include "target/control/planner.hpp"
 #include "target/control/stiffness_law.hpp"
 #include "target/robot/robot_model.hpp"
@@ -124,6 +125,9 @@ struct ControllerConfig {
   /// TRACKING: damp the tool's velocity relative to the path's (−K_D (v_e − v_d), v_d from
   /// Plan::velocity) rather than its absolute velocity, which trails a moving Σd by K_t⁻¹ K_D v_d.
   bool damp_relative_to_path = true;
+  /// TRACKING, while Σd follows the plan: the URDF's joint friction and viscous damping along
+  /// the desired joint velocity as feed-forward torques (joint_friction.hpp). `scale` 0: off.
+  JointFrictionFeedForward friction_compensation;
   /// Plan on the Phong-curved surface of the snapshot's vertex normals (PlanOptions).
   bool curved_surface = true;
   /// Latency compensation: predict the surface from the snapshot's capture time to the tick,

@@ -2,6 +2,8 @@
 # handoffs), their fixed-memory proofs and the benchmarks.
 imp_test(stiffness_law_test SOURCES stiffness_law_test.cpp DEPS imp_control)
 target_compile_definitions(stiffness_law_test PRIVATE IMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+imp_test(joint_friction_test SOURCES joint_friction_test.cpp DEPS imp_control)
+target_compile_definitions(joint_friction_test PRIVATE IMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 imp_test(planner_test SOURCES planner_test.cpp DEPS imp_controller imp_test_fixtures TIMEOUT 60)
 imp_test(controller_handoff_test SOURCES controller_handoff_test.cpp
          DEPS imp_controller imp_test_fixtures LABELS tsan TIMEOUT 300)

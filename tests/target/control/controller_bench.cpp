@@ -11,7 +11,8 @@
 //   BM_Tick_Baseline        the stiffness law alone (FK + Jacobian + gravity + law), the part of
 //                           the tick that no lookup, map, safety or CAN work can avoid.
 // `imp bench` prints ratio = tick / law. Goal (DESIGN.md section 9): median ≤ 5 µs, p99.9 ≤ 20 µs
-// of compute for the tick with an in-memory bus.
+// of compute for the tick with an in-memory bus. Counter stalls_per_ms (see report()) compares
+// the rate of > 12 µs samples of the tick with that of the law alone.
 //   controller_bench --benchmark_repetitions=5
 #include <benchmark/benchmark.h>
 
@@ -97,11 +98,21 @@ World& world() {
   return w;
 }
 
+// Counter stalls_per_ms: samples longer than kStallUs per millisecond of measured time. An
+// interruption of the machine (an interrupt, the hypervisor) lands on the code being timed at
+// the same rate per millisecond whatever that code is, while a slow path of the tick would
+// raise the tick's rate above its baseline's: equal rates say the p99.9 is the machine's.
+constexpr int kStallUs = 12;
+
 void report(benchmark::State& state, const rt::Histogram& h) {
   state.counters["median_us"] = static_cast<double>(h.quantile_ns(0.5)) * 1e-3;
   state.counters["p99_us"] = static_cast<double>(h.quantile_ns(0.99)) * 1e-3;
   state.counters["p999_us"] = static_cast<double>(h.quantile_ns(0.999)) * 1e-3;
   state.counters["max_us"] = static_cast<double>(h.max_ns()) * 1e-3;
+  std::uint64_t stalls = 0;
+  for (int i = kStallUs; i < rt::Histogram::kBuckets; ++i) stalls += h.bucket(i);
+  const double measured_ms = h.mean_ns() * static_cast<double>(h.count()) * 1e-6;
+  state.counters["stalls_per_ms"] = measured_ms > 0.0 ? static_cast<double>(stalls) / measured_ms : 0.0;
 }
 
 template <class Serve>

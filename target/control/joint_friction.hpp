@@ -2,10 +2,10 @@
 //
 // A geared arm's joints resist motion with Coulomb friction f and viscous damping b (URDF
 // <dynamics friction damping>). The stiffness law alone pays for them with a spring deflection:
-// while Σd moves, the tool trails it by about Jᵀ-mapped (f sign q̇ + b q̇) / K, and the sign
-// flips whenever the motion reverses — on a breathing surface, a contact force that runs ahead
-// of the surface's radius. The feed-forward adds the torques the joints will lose on the desired
-// motion, so the spring holds its deflection:
+// while Σd moves, the torques f·sign q̇ + b·q̇ the joints lose must come from the spring, so the
+// tool trails Σd by the deflection that makes them, and that deflection flips whenever the
+// motion reverses — on a breathing surface, a contact force that runs ahead of the surface's
+// radius. The feed-forward adds those torques for the desired motion instead:
 //
 //   q̇_d = argmin ‖J q̇ − v_d‖² + λ² ‖q̇‖²        (damped least squares; J is 6 × n, n ≤ 6)
 //   τ_f,j = s · (f_j · tanh(q̇_d,j / ω₀) + b_j · q̇_d,j)

@@ -14,9 +14,11 @@ robot::JointVector joint_friction_torques(const robot::RobotModel& model,
   robot::JointVector tau = robot::JointVector::Zero(n);
   const double w0 = options.velocity_scale_rad_s;
   const double lambda = options.regularisation;
-  if (!(options.scale != 0.0) || !std::isfinite(options.scale) || !(w0 > 0.0) ||
-      !std::isfinite(w0) || !(lambda > 0.0) || !std::isfinite(lambda) || !ws.jacobian_valid ||
-      ws.J_base_tool.cols() != n || !v_d.allFinite() || v_d.isZero(0.0)) {
+  const bool options_valid = std::isfinite(options.scale) && options.scale != 0.0 &&
+                             std::isfinite(w0) && w0 > 0.0 && std::isfinite(lambda) &&
+                             lambda > 0.0;
+  if (!options_valid || !ws.jacobian_valid || ws.J_base_tool.cols() != n || !v_d.allFinite() ||
+      v_d.isZero(0.0)) {
     return tau;
   }
   using Square = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor,

@@ -13,6 +13,11 @@
       <DontRoute>true</DontRoute>
       <MaxMessageSize>65500B</MaxMessageSize>
     </General>
+    <Sizing>
+      <!-- Room for two camera frames (1.5 MB each): with Cyclone's default 1 MiB a frame does not
+           fit one receive buffer and its delivery took 4-7 ms instead of 1 (docs/latency.md). -->
+      <ReceiveBufferSize>4MiB</ReceiveBufferSize>
+    </Sizing>
     <Discovery>
       <ParticipantIndex>auto</ParticipantIndex>
       <MaxAutoParticipantIndex>50</MaxAutoParticipantIndex>

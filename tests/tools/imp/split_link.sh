@@ -44,6 +44,7 @@ cyclone_xml() {
   <Discovery><ParticipantIndex>auto</ParticipantIndex>
     <MaxAutoParticipantIndex>20</MaxAutoParticipantIndex>
     <Peers><Peer Address="$2"/></Peers></Discovery>
+  <Sizing><ReceiveBufferSize>4MiB</ReceiveBufferSize></Sizing>
   <Internal><SocketReceiveBufferSize min="4MB"/></Internal>
 </Domain></CycloneDDS>
 XML

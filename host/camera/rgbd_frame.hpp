@@ -7,6 +7,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -36,6 +37,10 @@ struct RgbdFrame {
   CameraModel camera;
   std::vector<std::uint16_t> depth;  ///< width*height, row-major
   std::vector<std::uint8_t> bgr;     ///< width*height*3, row-major
+  /// The robot's tool point in the base frame at about the capture instant, when the host knows
+  /// it (the target's ControllerStatus; the dry run's controller): the point cloud keeps
+  /// `tool_clearance_m` away from it. Not part of recordings or camera samples.
+  std::optional<Eigen::Vector3d> tool_position_m;
 
   [[nodiscard]] int width() const { return camera.intrinsics.width; }
   [[nodiscard]] int height() const { return camera.intrinsics.height; }

@@ -70,6 +70,8 @@ struct PipelineCounters {
   std::uint64_t codec_failed = 0;       ///< snapshot encoding refused the state
   std::uint64_t snapshots = 0;          ///< snapshots produced
   std::uint64_t sessions = 0;           ///< topologies produced
+  std::uint64_t frames_with_tool = 0;   ///< frames whose cloud kept clear of a tool point
+  std::uint64_t points_near_tool = 0;   ///< cloud points dropped near the tool, all frames
 };
 
 /// What front() hands to back(): the frame's metadata, depth and cloud.

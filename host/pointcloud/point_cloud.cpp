@@ -51,6 +51,9 @@ void bind(config::Section& s, PointCloudConfig& c) {
            "cell size of the grid search (0: twice voxel_size_m, 6 mm without voxels)");
   s.number("contour_falloff_px", c.contour_falloff_px, {0.0, 1000.0}, "px",
            "distance from the mask contour at which a point's weight reaches 1 (0: all 1)");
+  s.number("tool_clearance_m", c.tool_clearance_m, {0.0, 0.5}, "m",
+           "points nearer than this to the robot's tool position (when the host knows it) are "
+           "dropped: the tool, pixels mixed with it, the surface it presses in (0: kept)");
   s.number("min_weight", c.min_weight, {0.0, 1.0}, "",
            "points lighter than this are dropped before voxel filtering");
   if (s.reading() && !(c.min_depth_m < c.max_depth_m)) {
@@ -248,6 +251,8 @@ PointCloudBuilder::PointCloudBuilder(const PointCloudConfig& config) : config_(c
   require(std::isfinite(c.contour_falloff_px) && c.contour_falloff_px >= 0.0, "contour_falloff_px",
           "must be >= 0");
   require(c.min_weight >= 0.0 && c.min_weight <= 1.0, "min_weight", "expected [0, 1]");
+  require(std::isfinite(c.tool_clearance_m) && c.tool_clearance_m >= 0.0, "tool_clearance_m",
+          "must be >= 0 (0: no clearance)");
   require(std::isfinite(c.outlier_cell_m) && c.outlier_cell_m >= 0.0, "outlier_cell_m",
           "must be >= 0 (0: twice voxel_size_m)");
   impl_ = std::make_unique<Impl>();
@@ -315,6 +320,10 @@ PointCloudStats PointCloudBuilder::build(const RgbdFrame& frame, const Mask& mas
 
   const Eigen::Matrix3d R = camera.T_base_camera.linear();
   const Eigen::Vector3d t = camera.T_base_camera.translation();
+  const bool clear_tool = c.tool_clearance_m > 0.0 && frame.tool_position_m.has_value() &&
+                          frame.tool_position_m->allFinite();
+  const Eigen::Vector3d tool = clear_tool ? *frame.tool_position_m : Eigen::Vector3d::Zero();
+  const double clearance_sq = c.tool_clearance_m * c.tool_clearance_m;
   const double unit = camera.depth_unit_m;
   for (int v = roi.y; v < roi.y + roi.height; ++v) {
     const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(w);
@@ -333,6 +342,10 @@ PointCloudStats PointCloudBuilder::build(const RgbdFrame& frame, const Mask& mas
       if (weight < c.min_weight) continue;
       const Eigen::Vector3d p_camera((u - k.cx) / k.fx * z, y_over_z * z, z);
       const Eigen::Vector3d p_base = R * p_camera + t;
+      if (clear_tool && (p_base - tool).squaredNorm() < clearance_sq) {
+        ++stats.near_tool;
+        continue;
+      }
       m.raw->push_back(pcl::PointXYZ(static_cast<float>(p_base.x()), static_cast<float>(p_base.y()),
                                      static_cast<float>(p_base.z())));
       m.raw_weight.push_back(weight);

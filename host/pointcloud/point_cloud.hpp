@@ -8,6 +8,10 @@
 //   2. a per-point weight in [0, 1] from the Euclidean distance transform of the mask: a pixel d
 //      pixels from the nearest non-object pixel weighs min(1, d / contour_falloff_px) (depth is
 //      least reliable at the silhouette: mixed pixels, the arm's shadow);
+//   2b. when the frame carries the tool's position and tool_clearance_m > 0, points within that
+//      distance of it are dropped (a robot self-filter around the tool): what the camera sees
+//      there is the tool itself, pixels mixed with it, or the surface the tool presses in — none
+//      of them the object's own shape, which the tracker should follow there by its elasticity;
 //   3. a voxel filter (PCL VoxelGrid, base-frame axes): one point per occupied voxel at the
 //      centroid of its points, weight = the mean of theirs, pixel = the pixel of the member
 //      nearest that centroid;
@@ -67,6 +71,7 @@ struct PointCloudConfig {
   double outlier_cell_m = 0.0;  ///< kGrid's cell size; 0: 2 × voxel_size_m (6 mm without voxels)
   double contour_falloff_px = 6.0;  ///< distance from the contour at which the weight reaches 1
   double min_weight = 0.0;          ///< points lighter than this are dropped before voxelising
+  double tool_clearance_m = 0.0;    ///< points this near the frame's tool position are dropped
 };
 
 void bind(config::Section& s, PointCloudConfig& config);
@@ -74,7 +79,8 @@ void bind(config::Section& s, PointCloudConfig& config);
 /// What one build did (counts of points after each step).
 struct PointCloudStats {
   std::size_t masked_pixels = 0;   ///< object pixels in the mask
-  std::size_t back_projected = 0;  ///< of them, with depth in range (and weight ≥ min_weight)
+  std::size_t back_projected = 0;  ///< of them, with depth in range, weight ≥ min_weight, clear of the tool
+  std::size_t near_tool = 0;       ///< dropped within tool_clearance_m of the tool position
   std::size_t after_voxel = 0;
   std::size_t outliers_removed = 0;
 };

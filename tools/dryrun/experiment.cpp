@@ -5,6 +5,7 @@
 #include <cmath>
 #include <deque>
 #include <memory>
+#include <optional>
 #include <span>
 #include <stdexcept>
 
@@ -100,8 +101,16 @@ class HostSide final : public sim::FrameSink {
     record.occlusion_fraction = std::clamp(record.occlusion_fraction, 0.0, 1.0);
     frames.push_back(record);
 
+    // The tool's position as the target reports it (its forward kinematics, ControllerStatus
+    // in the split), for the point cloud's clearance around the tool.
+    const host::RgbdFrame* input = &frame;
+    if (tool_position_m && pipeline_.config().point_cloud.tool_clearance_m > 0.0) {
+      tool_frame_ = frame;
+      tool_frame_.tool_position_m = tool_position_m;
+      input = &tool_frame_;
+    }
     const auto t0 = SteadyClock::now();
-    pipeline_.front(frame, front_);
+    pipeline_.front(*input, front_);
     const host::PipelineOutput& out = pipeline_.back(front_);
     pipeline_s.push_back(seconds_since(t0));
     segmentation_s.push_back(out.times.segmentation_s);
@@ -173,6 +182,8 @@ class HostSide final : public sim::FrameSink {
   [[nodiscard]] const host::PipelineCounters& counters() const { return pipeline_.counters(); }
 
   std::deque<Delivery> pending;
+  /// The controller's latest measured tool position (its telemetry; the split's ControllerStatus).
+  std::optional<Eigen::Vector3d> tool_position_m;
   std::vector<report::FrameRecord> frames;
   std::vector<double> pipeline_s, segmentation_s, tracking_s;
   host::PointCloud dvp_cloud, dvpo_cloud;
@@ -193,6 +204,7 @@ class HostSide final : public sim::FrameSink {
   std::unique_ptr<host::SnapshotFileWriter> snapshot_writer_;
   sim::Renderer robot_free_renderer_;
   host::RgbdFrame free_frame_;
+  host::RgbdFrame tool_frame_;  ///< the camera frame with the tool position attached
   sim::FrameGroundTruth free_truth_;
   host::FrontResult front_, free_front_;
   Eigen::Vector3d centre_;
@@ -401,6 +413,7 @@ ExperimentResult run_experiment(const sim::Scenario& scenario, const control::Ta
     ++result.ticks_by_mode[static_cast<std::size_t>(mode)];
     while (controller.pop_telemetry(tm)) {
       tick_compute_s.push_back(1e-9 * static_cast<double>(tm.compute_ns));
+      host.tool_position_m = tm.tool_position_m;
       const double t_s = 1e-9 * static_cast<double>(tm.now_ns);
       const Eigen::Isometry3d tool = simulation.world().tool_pose();
       const sim::ContactState& contact = simulation.world().contact();

@@ -66,12 +66,14 @@ EvaluatedRun evaluate(const sim::Scenario& scenario, const TaskSpec& task,
   out << line;
   std::snprintf(line, sizeof line,
                 "host: %llu frames, %llu snapshots, %llu segmentation lost, %llu tracking lost; "
-                "patch visible %.0f%% on average; modelled capture->use latency %.0f ms\n",
+                "patch visible %.0f%% on average; modelled capture->use latency %.0f ms; "
+                "%llu cloud points dropped near the tool\n",
                 static_cast<unsigned long long>(r.pipeline.frames),
                 static_cast<unsigned long long>(r.pipeline.snapshots),
                 static_cast<unsigned long long>(r.pipeline.segmentation_lost),
                 static_cast<unsigned long long>(r.pipeline.tracking_lost),
-                100.0 * r.mean_visible_fraction, 1e3 * options.host_latency_s);
+                100.0 * r.mean_visible_fraction, 1e3 * options.host_latency_s,
+                static_cast<unsigned long long>(r.pipeline.points_near_tool));
   out << line;
   const eval::ErrorStats& tv = r.tracking_error_visible_m;
   const eval::ErrorStats& to = r.tracking_error_occluded_m;
@@ -123,6 +125,8 @@ EvaluatedRun evaluate(const sim::Scenario& scenario, const TaskSpec& task,
   host.set("snapshots", r.pipeline.snapshots);
   host.set("segmentation_lost", r.pipeline.segmentation_lost);
   host.set("tracking_lost", r.pipeline.tracking_lost);
+  host.set("frames_with_tool", r.pipeline.frames_with_tool);
+  host.set("points_near_tool", r.pipeline.points_near_tool);
   host.set("mean_visible_fraction", r.mean_visible_fraction);
   host.set("tracking_error_visible_mm", report::stats_json(r.tracking_error_visible_m, 1e3));
   host.set("tracking_error_occluded_mm", report::stats_json(r.tracking_error_occluded_m, 1e3));

@@ -12,6 +12,7 @@
 #include <cstring>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -171,6 +172,24 @@ class Recorder {
     }
   }
 
+  /// The tool's position from the newest ControllerStatus, when one arrived within the last
+  /// 0.25 s (host clock) and holds a finite point within 10 m of the base; otherwise none.
+  [[nodiscard]] std::optional<Eigen::Vector3d> tool_position() {
+#if IMP_HAVE_DDS
+    if (publisher_ && publisher_->take_status(status_)) {
+      have_status_ = true;
+      status_taken_ns_ = host::monotonic_now_ns();
+    }
+    if (!have_status_ || host::monotonic_now_ns() - status_taken_ns_ > 250'000'000) return {};
+    const Eigen::Vector3d p(status_.measured_position_m[0], status_.measured_position_m[1],
+                            status_.measured_position_m[2]);
+    if (!p.allFinite() || p.norm() > 10.0) return {};
+    return p;
+#else
+    return {};
+#endif
+  }
+
   void on_output(const host::PipelineOutput& out) {
     if (first_capture_ns_ < 0) first_capture_ns_ = out.capture_time_ns;
     if (writer_ && out.topology != nullptr) writer_->write_topology(*out.topology);
@@ -258,7 +277,7 @@ class Recorder {
     std::fprintf(stderr,
                  "  counters: rejected %llu, segmentation lost %llu, no data %llu, tracking lost "
                  "%llu, selection failed %llu, patch failed %llu, codec failed %llu, sessions "
-                 "%llu\n",
+                 "%llu; %llu frames kept clear of the tool (%llu points dropped)\n",
                  static_cast<unsigned long long>(c.rejected_frames),
                  static_cast<unsigned long long>(c.segmentation_lost),
                  static_cast<unsigned long long>(c.tracking_no_data),
@@ -266,7 +285,9 @@ class Recorder {
                  static_cast<unsigned long long>(c.selection_failed),
                  static_cast<unsigned long long>(c.patch_failed),
                  static_cast<unsigned long long>(c.codec_failed),
-                 static_cast<unsigned long long>(c.sessions));
+                 static_cast<unsigned long long>(c.sessions),
+                 static_cast<unsigned long long>(c.frames_with_tool),
+                 static_cast<unsigned long long>(c.points_near_tool));
     if (!last_error_.empty()) std::fprintf(stderr, "  last problem: %s\n", last_error_.c_str());
   }
 
@@ -299,7 +320,6 @@ class Recorder {
   }
 
   void report_target() {
-    proto::dds::ControllerStatus status{};
     std::fprintf(stderr, "  published %llu snapshots, %llu publish errors\n",
                  static_cast<unsigned long long>(publisher_->snapshots_published()),
                  static_cast<unsigned long long>(publisher_->publish_errors()));
@@ -309,15 +329,20 @@ class Recorder {
                  "header)\n",
                  wire, vertices_, sizeof(proto::snapshot::QuantizedVertex),
                  wire - vertices_ * sizeof(proto::snapshot::QuantizedVertex));
-    if (publisher_->take_status(status)) {
+    if (publisher_->take_status(status_)) have_status_ = true;
+    if (have_status_) {
       std::fprintf(stderr, "  target: tick %llu, mode %u, snapshot age %.1f ms\n",
-                   static_cast<unsigned long long>(status.tick), static_cast<unsigned>(status.mode),
-                   static_cast<double>(status.snapshot_age_ns) * 1e-6);
+                   static_cast<unsigned long long>(status_.tick),
+                   static_cast<unsigned>(status_.mode),
+                   static_cast<double>(status_.snapshot_age_ns) * 1e-6);
     } else {
       std::fprintf(stderr, "  target: no ControllerStatus received\n");
     }
   }
   std::unique_ptr<host::HostPublisher> publisher_;
+  proto::dds::ControllerStatus status_{};  ///< the newest one taken
+  bool have_status_ = false;
+  std::int64_t status_taken_ns_ = 0;
 #endif
   std::unique_ptr<host::SnapshotFileWriter> writer_;
   std::uint64_t snapshots_ = 0;
@@ -502,6 +527,7 @@ int run_host(int argc, char** argv) {
       break;
     }
     if (pacer.on()) frame.capture_time_ns = pacer.restamp(frame.capture_time_ns);
+    frame.tool_position_m = recorder.tool_position();
     if (overlapped) {
       (void)overlapped->submit(frame);
     } else {

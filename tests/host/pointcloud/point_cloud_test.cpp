@@ -5,6 +5,7 @@
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -288,6 +289,49 @@ TEST(PointCloud, WeightsFallOffTowardsTheMaskContour) {
   PointCloud trimmed;
   (void)build_point_cloud(f, mask, f.camera, c, trimmed);
   EXPECT_EQ(trimmed.size(), 198U * 198U);
+}
+
+// A plane at 0.6 m: with the tool position given, the points within tool_clearance_m of it go,
+// every other stays; without a position (or with a non-finite one, or clearance 0) all stay.
+TEST(PointCloud, DropsThePointsNearTheToolWhenItsPositionIsKnown) {
+  RgbdFrame f = blank_frame();
+  Mask mask;
+  mask.reshape(kW, kH);
+  for (int v = 100; v < 300; ++v) {
+    for (int u = 100; u < 300; ++u) {
+      f.depth[px(u, v)] = 600;
+      mask.data[px(u, v)] = Mask::kObject;
+    }
+  }
+  PointCloudConfig c = raw_config();
+  c.tool_clearance_m = 0.02;
+  PointCloudBuilder builder(c);
+  PointCloud cloud;
+  EXPECT_EQ(builder.build(f, mask, cloud).near_tool, 0U);
+  EXPECT_EQ(cloud.size(), 200U * 200U);
+  // The tool 1 cm in front of the plane's pixel (200, 200): the plane within sqrt(2² − 1²) cm.
+  const Eigen::Vector3d on_plane = pinhole(f.camera.intrinsics, 200, 200, 0.6);
+  f.tool_position_m = on_plane - Eigen::Vector3d(0, 0, 0.01);
+  const PointCloudStats st = builder.build(f, mask, cloud);
+  std::size_t expect_near = 0;
+  for (int v = 100; v < 300; ++v) {
+    for (int u = 100; u < 300; ++u) {
+      expect_near += (pinhole(f.camera.intrinsics, u, v, 0.6) - *f.tool_position_m).norm() < 0.02;
+    }
+  }
+  EXPECT_GT(expect_near, 900U);  // a disc of 1.73 cm radius at 1 mm per pixel: ~940 px
+  EXPECT_EQ(st.near_tool, expect_near);
+  EXPECT_EQ(cloud.size(), 200U * 200U - expect_near);
+  for (const Eigen::Vector3f& p : cloud.points) {
+    ASSERT_GE((p.cast<double>() - *f.tool_position_m).norm(), 0.02 - 1e-6);
+  }
+  f.tool_position_m = Eigen::Vector3d(std::nan(""), 0.0, 0.0);
+  EXPECT_EQ(builder.build(f, mask, cloud).near_tool, 0U);
+  EXPECT_EQ(cloud.size(), 200U * 200U);
+  f.tool_position_m = on_plane;
+  PointCloudBuilder off(raw_config());
+  EXPECT_EQ(off.build(f, mask, cloud).near_tool, 0U);
+  EXPECT_EQ(cloud.size(), 200U * 200U);
 }
 
 TEST(PointCloud, IgnoresHolesAndDepthOutsideTheRange) {

@@ -258,9 +258,8 @@ TEST(PointCloud, StatisticalOutlierRemovalDropsFlyingPixels) {
   EXPECT_EQ(far, 30);
 }
 
-TEST(PointCloud, WeightsFallOffTowardsTheMaskContour) {
-  RgbdFrame f = blank_frame();
-  Mask mask;
+// The object: the 200 x 200 pixel square [100, 300)², flat at 0.6 m, everything else empty.
+void square_at_60cm(RgbdFrame& f, Mask& mask) {
   mask.reshape(kW, kH);
   for (int v = 100; v < 300; ++v) {
     for (int u = 100; u < 300; ++u) {
@@ -268,6 +267,12 @@ TEST(PointCloud, WeightsFallOffTowardsTheMaskContour) {
       mask.data[px(u, v)] = Mask::kObject;
     }
   }
+}
+
+TEST(PointCloud, WeightsFallOffTowardsTheMaskContour) {
+  RgbdFrame f = blank_frame();
+  Mask mask;
+  square_at_60cm(f, mask);
   PointCloudConfig c = raw_config();
   c.contour_falloff_px = 6.0;
   PointCloud cloud;
@@ -296,13 +301,7 @@ TEST(PointCloud, WeightsFallOffTowardsTheMaskContour) {
 TEST(PointCloud, DropsThePointsNearTheToolWhenItsPositionIsKnown) {
   RgbdFrame f = blank_frame();
   Mask mask;
-  mask.reshape(kW, kH);
-  for (int v = 100; v < 300; ++v) {
-    for (int u = 100; u < 300; ++u) {
-      f.depth[px(u, v)] = 600;
-      mask.data[px(u, v)] = Mask::kObject;
-    }
-  }
+  square_at_60cm(f, mask);
   PointCloudConfig c = raw_config();
   c.tool_clearance_m = 0.02;
   PointCloudBuilder builder(c);

@@ -95,9 +95,7 @@ void Pipeline::front(const RgbdFrame& frame, FrontResult& out) {
     if (out.segmentation.state == SegmentationState::kLost) ++counters_.segmentation_lost;
     t0 = SteadyClock::now();
     out.cloud_stats = cloud_builder_.build(frame, out.mask, out.cloud);
-    if (config_.point_cloud.tool_clearance_m > 0.0 && frame.tool_position_m) {
-      ++counters_.frames_with_tool;
-    }
+    if (out.cloud_stats.tool_cleared) ++counters_.frames_with_tool;
     counters_.points_near_tool += out.cloud_stats.near_tool;
     out.times.point_cloud_s = seconds_since(t0);
     out.depth.assign(frame.depth.begin(), frame.depth.end());

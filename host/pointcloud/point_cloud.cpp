@@ -322,6 +322,7 @@ PointCloudStats PointCloudBuilder::build(const RgbdFrame& frame, const Mask& mas
   const Eigen::Vector3d t = camera.T_base_camera.translation();
   const bool clear_tool = c.tool_clearance_m > 0.0 && frame.tool_position_m.has_value() &&
                           frame.tool_position_m->allFinite();
+  stats.tool_cleared = clear_tool;
   const Eigen::Vector3d tool = clear_tool ? *frame.tool_position_m : Eigen::Vector3d::Zero();
   const double clearance_sq = c.tool_clearance_m * c.tool_clearance_m;
   const double unit = camera.depth_unit_m;

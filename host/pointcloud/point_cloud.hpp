@@ -79,8 +79,9 @@ void bind(config::Section& s, PointCloudConfig& config);
 /// What one build did (counts of points after each step).
 struct PointCloudStats {
   std::size_t masked_pixels = 0;   ///< object pixels in the mask
-  std::size_t back_projected = 0;  ///< of them, with depth in range, weight ≥ min_weight, clear of the tool
-  std::size_t near_tool = 0;       ///< dropped within tool_clearance_m of the tool position
+  std::size_t back_projected = 0;  ///< of them kept: in range, heavy enough, clear of the tool
+  bool tool_cleared = false;       ///< a finite tool point was given and tool_clearance_m > 0
+  std::size_t near_tool = 0;       ///< dropped within tool_clearance_m of the tool point
   std::size_t after_voxel = 0;
   std::size_t outliers_removed = 0;
 };

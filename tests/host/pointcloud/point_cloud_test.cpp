@@ -312,6 +312,7 @@ TEST(PointCloud, DropsThePointsNearTheToolWhenItsPositionIsKnown) {
   const Eigen::Vector3d on_plane = pinhole(f.camera.intrinsics, 200, 200, 0.6);
   f.tool_position_m = on_plane - Eigen::Vector3d(0, 0, 0.01);
   const PointCloudStats st = builder.build(f, mask, cloud);
+  EXPECT_TRUE(st.tool_cleared);
   std::size_t expect_near = 0;
   for (int v = 100; v < 300; ++v) {
     for (int u = 100; u < 300; ++u) {
@@ -325,7 +326,9 @@ TEST(PointCloud, DropsThePointsNearTheToolWhenItsPositionIsKnown) {
     ASSERT_GE((p.cast<double>() - *f.tool_position_m).norm(), 0.02 - 1e-6);
   }
   f.tool_position_m = Eigen::Vector3d(std::nan(""), 0.0, 0.0);
-  EXPECT_EQ(builder.build(f, mask, cloud).near_tool, 0U);
+  const PointCloudStats nan_tool = builder.build(f, mask, cloud);
+  EXPECT_FALSE(nan_tool.tool_cleared);
+  EXPECT_EQ(nan_tool.near_tool, 0U);
   EXPECT_EQ(cloud.size(), 200U * 200U);
   f.tool_position_m = on_plane;
   PointCloudBuilder off(raw_config());

@@ -2,6 +2,7 @@
 // interface that lets the same tick code run against the wall clock or a simulation's clock.
 #pragma once
 
+#include <cerrno>
 #include <cstdint>
 #include <ctime>
 
@@ -15,12 +16,15 @@ namespace imp::rt {
 }
 
 /// Sleeps until the absolute CLOCK_MONOTONIC time `deadline_ns` (clock_nanosleep TIMER_ABSTIME,
-/// restarted after signals). @note real-time safe (the only blocking call of the control loop)
+/// restarted after signals). A deadline before the clock's epoch (negative) lies in the past:
+/// it returns at once, as for any past deadline, instead of retrying the call the kernel refuses.
+/// @note real-time safe (the only blocking call of the control loop)
 inline void sleep_until_ns(std::int64_t deadline_ns) {
+  if (deadline_ns < 0) return;
   timespec ts{};
   ts.tv_sec = static_cast<time_t>(deadline_ns / 1'000'000'000LL);
   ts.tv_nsec = static_cast<long>(deadline_ns % 1'000'000'000LL);
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0) {
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
   }
 }
 

@@ -93,6 +93,16 @@ TEST(Clock, SecondsAndNanosecondsRoundTrip) {
   EXPECT_GE(monotonic_ns() - a, 2 * kNsPerMs);
 }
 
+// A deadline the kernel refuses (before the epoch) is in the past: it must return, not retry
+// forever (a busy loop at real-time priority would starve the core). The test would hang.
+TEST(Clock, SleepUntilAPastOrNegativeDeadlineReturnsAtOnce) {
+  const std::int64_t a = monotonic_ns();
+  sleep_until_ns(-1);
+  sleep_until_ns(-3 * kNsPerSecond - 7);
+  sleep_until_ns(a - kNsPerMs);
+  EXPECT_LT(monotonic_ns() - a, kNsPerSecond);
+}
+
 }  // namespace
 }  // namespace imp::rt
 

@@ -1,0 +1,163 @@
+#!/usr/bin/env python3
+"""tools/report/wakeup_trace.py analyse on a synthetic trace whose delays are known.
+
+Two SCHED_FIFO loops at 5 ms (a "cyclictest" and an "imp-target") wake 400 times each; every
+step of a wake-up has a fixed delay except a few slow ones, so each printed percentile is known.
+Bad input must end with exit status 2 and a message, never a traceback.
+"""
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+SCRIPT = os.path.join(os.environ.get("IMP_SOURCE_DIR", os.path.join(os.path.dirname(__file__),
+                                                                   "..", "..", "..")),
+                      "tools", "report", "wakeup_trace.py")
+PERIOD = 5e-3
+T0 = 1000.0  # trace seconds (the monotonic clock)
+WAKES = 400
+
+
+def line(comm, pid, cpu, ts, event, rest):
+    return "%16s-%-7d [%03d] d..2. %.6f: %s: %s\n" % (comm, pid, cpu, ts, event, rest)
+
+
+def synth(comm, pid, phase, slow_user, slow_timer):
+    """Events of one loop; returns (lines, telemetry rows (t_ns, wake_ns))."""
+    out, tele = [], []
+    for k in range(WAKES):
+        deadline = T0 + phase + k * PERIOD
+        timer = 20e-6 + (500e-6 if k in slow_timer else 0.0)
+        waking = deadline + timer
+        switch_in = waking + 10e-6
+        sys_exit = switch_in + 6e-6
+        user = 8e-6 + (300e-6 if k in slow_user else 0.0)
+        clock_read = sys_exit + user - 3e-6
+        next_enter = sys_exit + user
+        out.append(line("<idle>", 0, 1, waking, "sched_waking",
+                        "comm=%s pid=%d prio=19 target_cpu=001" % (comm, pid)))
+        out.append(line("<idle>", 0, 1, switch_in, "sched_switch",
+                        "prev_comm=swapper/1 prev_pid=0 prev_prio=120 prev_state=R ==> "
+                        "next_comm=%s next_pid=%d next_prio=19" % (comm, pid)))
+        out.append(line(comm, pid, 1, sys_exit, "sys_exit", "NR 230 = 0"))
+        out.append(line(comm, pid, 1, next_enter, "sys_enter", "NR 45 (3, 7ffd, 10, 60, 0, 0)"))
+        out.append(line(comm, pid, 1, next_enter + 40e-6, "sys_enter",
+                        "NR 230 (1, 1, 7ffd, 0, 0, 0)"))
+        out.append(line(comm, pid, 1, next_enter + 41e-6, "sched_switch",
+                        "prev_comm=%s prev_pid=%d prev_prio=19 prev_state=S ==> "
+                        "next_comm=swapper/1 next_pid=0 next_prio=120" % (comm, pid)))
+        tele.append((round(clock_read * 1e9), round((clock_read - deadline) * 1e9)))
+    return out, tele
+
+
+def run(*args):
+    p = subprocess.run([sys.executable, SCRIPT] + list(args), capture_output=True, text=True)
+    return p.returncode, p.stdout, p.stderr
+
+
+def tables(stdout):
+    """{(title prefix, row name): [p50, p90, p99, p99.9, max, n]}"""
+    rows, title = {}, None
+    for l in stdout.splitlines():
+        if not l.startswith("  "):
+            title = l.split(" (")[0]
+        elif not l.strip().startswith("["):
+            parts = l.split()
+            name = " ".join(parts[:-6])
+            rows[(title, name)] = [float(x) for x in parts[-6:]]
+    return rows
+
+
+class WakeupTrace(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.dir = tempfile.mkdtemp(prefix="wakeup_trace_test.")
+        cyc, _ = synth("cyclictest", 100, 0.0011, slow_user=set(), slow_timer={7})
+        # Eight slow user gaps of 400 (2 %) put the p99 of imp-target's user part at +300 µs.
+        imp, tele = synth("imp-target", 200, 0.0023, slow_user=set(range(3, 400, 50)),
+                          slow_timer=set())
+        events = sorted(cyc + imp, key=lambda l: float(l.split("] d..2. ")[1].split(":")[0]))
+        cls.trace = os.path.join(cls.dir, "trace.txt")
+        with open(cls.trace, "w") as f:
+            f.write("# tracer: nop\n#\n")
+            f.writelines(events)
+        cls.tele = os.path.join(cls.dir, "telemetry.csv")
+        with open(cls.tele, "w") as f:
+            f.write("t_ns,mode,wake_latency_ns,compute_ns\n")
+            for t_ns, w_ns in tele:
+                f.write("%d,TRACKING,%d,1000\n" % (t_ns, w_ns))
+
+    def test_splits_each_wake_up_into_its_steps(self):
+        rc, out, err = run("analyse", "--trace", self.trace, "--telemetry", self.tele,
+                           "--period-us", "5000")
+        self.assertEqual(rc, 0, err)
+        t = tables(out)
+        for who in ("cyclictest", "imp-target"):
+            self.assertAlmostEqual(t[(who, "waking -> switched in")][0], 10.0, delta=0.01)
+            self.assertAlmostEqual(t[(who, "switched in -> syscall exit")][0], 6.0, delta=0.01)
+            self.assertEqual(t[(who, "waking -> switched in")][5], WAKES)
+        self.assertAlmostEqual(t[("cyclictest", "syscall exit -> next syscall")][2], 8.0,
+                               delta=0.01)
+        self.assertAlmostEqual(t[("imp-target", "syscall exit -> next syscall")][0], 8.0,
+                               delta=0.01)
+        self.assertAlmostEqual(t[("imp-target", "syscall exit -> next syscall")][2], 308.0,
+                               delta=0.01)
+        self.assertAlmostEqual(t[("imp-target", "switched in -> next syscall")][4], 314.0,
+                               delta=0.01)
+        # From the deadlines of the telemetry: timer 20 µs, switched in 30, measured 41 µs
+        # (clock read 3 µs before the next system call), 341 µs for the slow ones.
+        key = "imp-target"
+        self.assertAlmostEqual(t[(key, "deadline -> timer waking")][0], 20.0, delta=0.01)
+        self.assertAlmostEqual(t[(key, "deadline -> switched in")][0], 30.0, delta=0.01)
+        self.assertAlmostEqual(t[(key, "syscall exit -> clock read")][0], 5.0, delta=0.01)
+        self.assertAlmostEqual(t[(key, "measured wake-up latency")][0], 41.0, delta=0.01)
+        self.assertAlmostEqual(t[(key, "measured wake-up latency")][4], 341.0, delta=0.01)
+        self.assertEqual(t[(key, "measured wake-up latency")][5], WAKES)
+        # The phase estimate without telemetry: cyclictest's one late timer (+500 µs) is its
+        # max; its other wake-ups all sit at the earliest phase, so their delay reads 0.
+        self.assertAlmostEqual(t[("cyclictest", "earliest phase -> timer waking")][0], 0.0,
+                               delta=0.01)
+        self.assertAlmostEqual(t[("cyclictest", "earliest phase -> timer waking")][4], 500.0,
+                               delta=0.01)
+
+    def test_refuses_bad_input_with_a_message(self):
+        rc, _, err = run("analyse", "--trace", os.path.join(self.dir, "missing.txt"))
+        self.assertEqual(rc, 2)
+        self.assertIn("cannot read", err)
+        empty = os.path.join(self.dir, "empty.txt")
+        with open(empty, "w") as f:
+            f.write("# tracer: nop\nnot a trace line\n")
+        rc, _, err = run("analyse", "--trace", empty)
+        self.assertEqual(rc, 2)
+        self.assertIn("no trace events", err)
+        rc, _, err = run("analyse", "--trace", self.trace, "--min-wakes", "100000")
+        self.assertEqual(rc, 2)
+        self.assertIn("no real-time thread", err)
+        other = os.path.join(self.dir, "other.csv")
+        with open(other, "w") as f:
+            f.write("t_ns,wake_latency_ns\n5,1\n")
+        rc, _, err = run("analyse", "--trace", self.trace, "--telemetry", other)
+        self.assertEqual(rc, 2)
+        self.assertIn("falls inside the trace", err)
+        bad = os.path.join(self.dir, "bad.csv")
+        with open(bad, "w") as f:
+            f.write("t_ns,wake_latency_ns\nx,1\n")
+        rc, _, err = run("analyse", "--trace", self.trace, "--telemetry", bad)
+        self.assertEqual(rc, 2)
+        self.assertIn("integer", err)
+        self.assertNotIn("Traceback", err)
+
+    def test_record_refuses_without_root_or_command(self):
+        if os.geteuid() == 0:
+            rc, _, err = run("record", "--out", os.path.join(self.dir, "t.txt"))
+            self.assertEqual(rc, 2)
+            self.assertIn("no command", err)
+        else:
+            rc, _, err = run("record", "--out", os.path.join(self.dir, "t.txt"), "--", "true")
+            self.assertEqual(rc, 2)
+            self.assertIn("needs root", err)
+
+
+if __name__ == "__main__":
+    unittest.main()

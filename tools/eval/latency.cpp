@@ -470,6 +470,8 @@ std::string format_latency(const LatencyRun& run, const LatencyOptions& options)
     std::snprintf(b, sizeof b, "goal (DESIGN §9): loop p99 within 1.2× of cyclictest's: %s (%.2f×)\n",
                   run.p99_ratio <= 1.2 ? "PASS" : "FAIL", run.p99_ratio);
     out += b;
+    if (run.p99_ratio > 1.2)
+      out += "  where the extra delay goes: tools/report/wakeup_trace.py (docs/latency.md)\n";
   }
   if (run.loop.capture_to_use && run.loop.capture_to_use->count > 0) {
     const double p99_ms = 1e-3 * run.loop.capture_to_use->p99_us;

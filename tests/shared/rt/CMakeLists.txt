@@ -3,3 +3,5 @@
 imp_test(rt_primitives_test SOURCES rt_primitives_test.cpp DEPS imp_rt TIMEOUT 60)
 imp_test(rt_handoff_stress_test SOURCES rt_handoff_stress_test.cpp DEPS imp_rt LABELS tsan
          TIMEOUT 300)
+imp_test(work_sharing_test SOURCES work_sharing_test.cpp DEPS imp_rt LABELS unit tsan
+         TIMEOUT 120)

@@ -44,15 +44,22 @@ void BlockSparseMatrix::set_zero() {
   for (auto& b : blocks_) b.setZero();
 }
 
-void BlockSparseMatrix::multiply(std::span<const Vec3> x, std::span<Vec3> y) const {
-  const std::size_t n = diag_.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    Vec3 sum = Vec3::Zero();
-    const auto end = static_cast<std::size_t>(row_start_[i + 1]);
-    for (auto s = static_cast<std::size_t>(row_start_[i]); s < end; ++s) {
-      sum.noalias() += blocks_[s] * x[static_cast<std::size_t>(col_[s])];
+void BlockSparseMatrix::multiply(std::span<const Vec3> x, std::span<Vec3> y,
+                                 rt::WorkSharing* ws) const {
+  const auto rows = [&](std::size_t first, std::size_t last) {
+    for (std::size_t i = first; i < last; ++i) {
+      Vec3 sum = Vec3::Zero();
+      const auto end = static_cast<std::size_t>(row_start_[i + 1]);
+      for (auto s = static_cast<std::size_t>(row_start_[i]); s < end; ++s) {
+        sum.noalias() += blocks_[s] * x[static_cast<std::size_t>(col_[s])];
+      }
+      y[i] = sum;
     }
-    y[i] = sum;
+  };
+  if (ws != nullptr) {
+    ws->for_each(diag_.size(), kRowsPerChunk, rows);
+  } else {
+    rows(0, diag_.size());
   }
 }
 

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 
 #include "host/mesh/tet_mesh.hpp"
+#include "shared/rt/work_sharing.hpp"
 
 namespace imp::host::fem {
 
@@ -35,14 +36,16 @@ class BlockSparseMatrix {
   [[nodiscard]] const Mat3& block(int slot) const { return blocks_[static_cast<std::size_t>(slot)]; }
   [[nodiscard]] const Mat3& diagonal(std::size_t i) const { return block(diag_[i]); }
 
-  /// y = A x. @note allocation-free.
-  void multiply(std::span<const Vec3> x, std::span<Vec3> y) const;
+  /// y = A x, rows shared with `ws`'s helpers when given (each row's sum in the same order:
+  /// the result does not depend on it). @note allocation-free.
+  void multiply(std::span<const Vec3> x, std::span<Vec3> y, rt::WorkSharing* ws = nullptr) const;
 
   /// Row i's slots are [row_start(i), row_start(i + 1)); column(slot) is the block column.
   [[nodiscard]] int row_start(std::size_t i) const { return row_start_[i]; }
   [[nodiscard]] int column(int slot) const { return col_[static_cast<std::size_t>(slot)]; }
 
  private:
+  static constexpr std::size_t kRowsPerChunk = 128;  ///< rows per shared chunk of multiply()
   std::vector<int> row_start_;
   std::vector<int> col_;
   std::vector<int> diag_;

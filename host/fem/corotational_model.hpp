@@ -69,6 +69,11 @@ class CorotationalModel {
   /// a_ii += scale · m_i I. @note allocation-free.
   void add_mass(BlockSparseMatrix& a, double scale) const;
 
+  /// Shares update_rotations(), add_forces() and add_stiffness() with `ws`'s helpers (nullptr:
+  /// the calling thread alone). Each sum is taken in the same order either way (element order
+  /// per matrix block and per node), so the results are bit-identical. `ws` must outlive its use.
+  void set_work_sharing(rt::WorkSharing* ws) { ws_ = ws; }
+
  private:
   std::vector<Vec3> rest_;
   std::vector<Tet> tets_;
@@ -79,6 +84,23 @@ class CorotationalModel {
   std::vector<double> mass_;
   BlockSparseMatrix pattern_;
   double rest_scale_ = 1.0;
+  rt::WorkSharing* ws_ = nullptr;
+  /// For each pattern slot, the element blocks it sums (e·16 + k), in element order.
+  std::vector<int> slot_terms_start_, slot_terms_;
+  /// For each node, the element corners it sums (e·4 + i), in element order.
+  std::vector<int> node_terms_start_, node_terms_;
+  std::vector<double> rotation_change_;       ///< update_rotations(): last update angle per element
+  mutable std::vector<Vec3> corner_force_;    ///< add_forces(): R_e Σ_j K_ij u_j per corner (e·4 + i)
+
+  /// Runs body(begin, end) over [0, n), shared with ws_ when there is one.
+  template <class F>
+  void share(std::size_t n, std::size_t grain, F&& body) const {
+    if (ws_ != nullptr) {
+      ws_->for_each(n, grain, body);
+    } else {
+      body(std::size_t{0}, n);
+    }
+  }
 };
 
 }  // namespace imp::host::fem

@@ -46,7 +46,7 @@ CgResult PcgSolver::solve(const BlockSparseMatrix& a, std::span<const Vec3> b, s
     result.converged = true;
     return result;
   }
-  a.multiply(x, q_);
+  a.multiply(x, q_, ws_);
   double delta = 0.0;
   double r_norm2 = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -58,7 +58,7 @@ CgResult PcgSolver::solve(const BlockSparseMatrix& a, std::span<const Vec3> b, s
   const double tol2 = settings.relative_tolerance * settings.relative_tolerance * b_norm2;
   int it = 0;
   while (it < settings.max_iterations && r_norm2 > tol2) {
-    a.multiply(d_, q_);
+    a.multiply(d_, q_, ws_);
     double dq = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       q_[i] = project(i, q_[i]);

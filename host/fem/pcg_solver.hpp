@@ -36,7 +36,12 @@ class PcgSolver {
   CgResult solve(const BlockSparseMatrix& a, std::span<const Vec3> b, std::span<Vec3> x,
                  std::span<const Mat3> filter, const CgSettings& settings);
 
+  /// Shares the matrix-vector products with `ws`'s helpers (nullptr: this thread alone); the
+  /// vector updates and dot products stay on the caller, so the iterates are bit-identical.
+  void set_work_sharing(rt::WorkSharing* ws) { ws_ = ws; }
+
  private:
+  rt::WorkSharing* ws_ = nullptr;
   std::vector<Vec3> r_, d_, q_, s_;
   std::vector<Mat3> precond_;
 };

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -54,6 +55,9 @@ void bind(config::Section& s, FemTrackerConfig& c) {
   s.integer_as("iterations", c.iterations, {1, 50}, "correspondence + Newton updates per frame");
   s.integer_as("cg_max_iterations", c.cg_max_iterations, {1, 10000}, "CG iterations per update");
   s.number("cg_tolerance", c.cg_tolerance, {1e-12, 0.5}, "", "CG relative residual");
+  s.integer_as("threads", c.threads, {1, 16},
+               "threads sharing the FEM's element loops and matrix products (1: the tracking "
+               "thread alone; the results are identical for any value)");
   s.integer_as("render_downsample", c.render_downsample, {1, 32},
                "z-buffer resolution = camera resolution / this");
   s.number("self_occlusion_tolerance", c.self_occlusion_tolerance_m, {0.0, 0.1}, "m",
@@ -203,6 +207,7 @@ struct FemTracker::Impl {
 
   fem::BlockSparseMatrix k_el, a;
   fem::PcgSolver cg;
+  std::unique_ptr<rt::WorkSharing> ws;  // the FEM loops' helpers (none when cfg.threads is 1)
   TrackedFrame out;
 
   Impl(const TetMesh& mesh, const Eigen::Isometry3d& pose, const FemTrackerConfig& c)
@@ -215,6 +220,15 @@ struct FemTracker::Impl {
         render(extract_surface(mesh)) {
     if (!pose.matrix().allFinite()) {
       throw std::invalid_argument("FEM tracker: T_base_mesh is not finite");
+    }
+    if (c.threads < 1 || c.threads > 16) {
+      throw std::invalid_argument("FEM tracker: threads must be in 1..16, got " +
+                                  std::to_string(c.threads));
+    }
+    if (c.threads > 1) {
+      ws = std::make_unique<rt::WorkSharing>(c.threads - 1);
+      model.set_work_sharing(ws.get());
+      cg.set_work_sharing(ws.get());
     }
     const std::size_t n = mesh.node_count();
     fixed.assign(n, 0);
@@ -605,7 +619,7 @@ struct FemTracker::Impl {
     for (auto& f : tmp)
       f.setZero();
     model.add_forces(x, tmp);  // f_el(x)
-    k_el.multiply(u, rhs);     // K u
+    k_el.multiply(u, rhs, ws.get());  // K u
     const auto mass = model.lumped_mass_kg();
     for (std::size_t i = 0; i < x.size(); ++i) {
       rhs[i] = h * mass[i] * v[i] + h * h * (tmp[i] + fd[i] + rhs[i] + kd[i] * u[i]);

@@ -90,6 +90,10 @@ struct FemTrackerConfig {
   int iterations = 2;          ///< correspondence + Newton updates per frame
   int cg_max_iterations = 40;  ///< per update
   double cg_tolerance = 1e-4;  ///< relative residual
+  /// Threads sharing the element loops and the matrix products (rt::WorkSharing): 1 the
+  /// tracking thread alone; more add helpers that join when they get a core. The results are
+  /// bit-identical for any value.
+  int threads = 2;
   // Visibility.
   int render_downsample = 4;                  ///< z-buffer resolution = camera resolution / this
   double self_occlusion_tolerance_m = 0.004;  ///< vertex vs its own z-buffer [m]

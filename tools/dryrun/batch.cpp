@@ -18,7 +18,7 @@ class Batch {
  public:
   Batch(std::vector<BatchJob> jobs, const host::PipelineConfig& pipeline,
         const control::ControllerConfig& controller, const BatchOptions& options)
-      : pipeline_(pipeline), controller_(controller), options_(options),
+      : pipeline_(for_workers(pipeline, options.workers)), controller_(controller), options_(options),
         queue_(std::make_move_iterator(jobs.begin()), std::make_move_iterator(jobs.end())),
         slots_(static_cast<std::size_t>(std::max(1, options.workers))) {}
 
@@ -102,7 +102,13 @@ class Batch {
     std::fflush(stderr);
   }
 
-  const host::PipelineConfig& pipeline_;
+  /// Runs side by side already fill the cores: each run's FEM tracker without helper threads
+  /// (the results are the same with any FemTrackerConfig::threads).
+  static host::PipelineConfig for_workers(host::PipelineConfig c, int workers) {
+    if (workers > 1) c.tracker.threads = 1;
+    return c;
+  }
+  const host::PipelineConfig pipeline_;
   const control::ControllerConfig& controller_;
   const BatchOptions options_;
   std::mutex mu_;       // queue, counters, slots, progress line

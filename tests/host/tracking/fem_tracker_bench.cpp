@@ -5,8 +5,15 @@
 // jumps. Meshes: the built-in solid hemisphere with 5 to 17 radial layers (500 to 19 652 tets).
 // Baseline: one bare FEM pass on the same mesh (rotation update, stiffness assembly, one
 // matrix-vector product), BM_TrackFrame_Baseline/<layers> — the tracker's cost divided by it
-// (the ratio column of `imp bench`) should stay flat if the tracker scales like the FEM. Per-frame times are thread CPU times (the machine is shared); the table
-// printed at the end gives medians.
+// (the ratio column of `imp bench`) should stay flat if the tracker scales like the FEM.
+// Per-frame times are thread CPU times (the machine is shared), the tracker on one thread
+// (FemTrackerConfig::threads = 1); the table printed at the end gives medians.
+//
+// Shared loops: BM_TrackFrameShared/<layers> is the same frame with threads = 2 (a helper
+// thread joins the element loops and matrix products, rt::WorkSharing) and its baseline
+// BM_TrackFrameShared_Baseline/<layers> the same with threads = 1, both in wall time (the
+// helper's CPU time is not the caller's); ratio < 1 is the speed-up a free second core gives.
+// Their results are bit-identical (tests/host/tracking/fem_tracker_test.cpp).
 #include <algorithm>
 #include <cstdio>
 #include <ctime>
@@ -70,6 +77,7 @@ TetMesh mesh_with_layers(int layers) {
 struct Row {
   std::size_t tets = 0;
   std::vector<double> track_ms, base_ms;
+  std::vector<double> wall_ms[2];  // [threads − 1]: BM_TrackFrameShared(_Baseline)
   int cg = 0;
   std::size_t frames = 0;
 };
@@ -78,35 +86,72 @@ std::map<int, Row>& rows() {
   return r;
 }
 
-void BM_TrackFrame(benchmark::State& state) {
-  const int layers = static_cast<int>(state.range(0));
-  const TetMesh mesh = mesh_with_layers(layers);
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  pose.translation() = scene().centre_m;
-  FemTracker tracker(mesh, pose, FemTrackerConfig{});
+double wall_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
+FemTrackerConfig with_threads(int threads) {
+  FemTrackerConfig c;
+  c.threads = threads;
+  return c;
+}
+
+// The frames of the ping-pong sequence, timed per frame with `clock` into `times`.
+template <class Clock>
+void track_frames(benchmark::State& state, FemTracker& tracker, Clock clock,
+                  std::vector<double>& times, Row* row) {
   const CameraModel camera = scene().camera();
   // Warm up: registration and the first frames.
   for (std::size_t s = 0; s < 5; ++s)
     (void)tracker.track(clouds()[ping_pong(s)], camera);
-  Row& row = rows()[layers];
-  row.tets = mesh.tet_count();
   std::size_t step = 5;
   for (auto _ : state) {
     PointCloud cloud = clouds()[ping_pong(step)];
     // Monotonic capture times so the tracker's step stays 1/30 s through the ping-pong.
     cloud.capture_time_ns = static_cast<std::int64_t>(step) * 33'333'333;
-    const double t0 = thread_cpu_ms();
+    const double t0 = clock();
     const TrackedFrame& out = tracker.track(cloud, camera);
-    row.track_ms.push_back(thread_cpu_ms() - t0);
-    row.cg += out.cg_iterations;
-    ++row.frames;
+    times.push_back(clock() - t0);
+    if (row != nullptr) {
+      row->cg += out.cg_iterations;
+      ++row->frames;
+    }
     benchmark::DoNotOptimize(out.residual_rms_m);
     ++step;
   }
+}
+
+void BM_TrackFrame(benchmark::State& state) {
+  const int layers = static_cast<int>(state.range(0));
+  const TetMesh mesh = mesh_with_layers(layers);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = scene().centre_m;
+  FemTracker tracker(mesh, pose, with_threads(1));
+  Row& row = rows()[layers];
+  row.tets = mesh.tet_count();
+  track_frames(state, tracker, thread_cpu_ms, row.track_ms, &row);
   state.counters["tets"] = static_cast<double>(mesh.tet_count());
   state.counters["frames_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
+
+template <int kThreads>
+void BM_TrackFrameSharedImpl(benchmark::State& state) {
+  const int layers = static_cast<int>(state.range(0));
+  const TetMesh mesh = mesh_with_layers(layers);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = scene().centre_m;
+  FemTracker tracker(mesh, pose, with_threads(kThreads));
+  Row& row = rows()[layers];
+  row.tets = mesh.tet_count();
+  track_frames(state, tracker, wall_ms, row.wall_ms[kThreads - 1], nullptr);
+  state.counters["tets"] = static_cast<double>(mesh.tet_count());
+  state.counters["threads"] = kThreads;
+}
+void BM_TrackFrameShared(benchmark::State& state) { BM_TrackFrameSharedImpl<2>(state); }
+void BM_TrackFrameShared_Baseline(benchmark::State& state) { BM_TrackFrameSharedImpl<1>(state); }
 
 void BM_TrackFrame_Baseline(benchmark::State& state) {
   const int layers = static_cast<int>(state.range(0));
@@ -131,6 +176,8 @@ void BM_TrackFrame_Baseline(benchmark::State& state) {
 
 BENCHMARK(BM_TrackFrame)->Arg(5)->Arg(8)->Arg(10)->Arg(13)->Arg(17)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_TrackFrame_Baseline)->Arg(5)->Arg(8)->Arg(10)->Arg(13)->Arg(17)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TrackFrameShared)->Arg(8)->Arg(13)->Arg(17)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_TrackFrameShared_Baseline)->Arg(8)->Arg(13)->Arg(17)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace imp::host
@@ -150,6 +197,17 @@ int main(int argc, char** argv) {
                  t, t > 0 ? 1e3 / t : 0.0, 1e3 * t / static_cast<double>(row.tets), b,
                  b > 0 ? t / b : 0.0,
                  row.frames ? static_cast<double>(row.cg) / static_cast<double>(row.frames) : 0.0);
+  }
+  std::fprintf(stderr, "\nFEM tracker, one frame, median wall time: the loops shared with a helper "
+                       "thread (threads = 2) against the tracker alone (threads = 1)\n");
+  std::fprintf(stderr, "%8s %7s %12s %12s %8s\n", "layers", "tets", "1 thread ms", "2 threads ms",
+               "ratio");
+  for (const auto& [layers, row] : imp::host::rows()) {
+    if (row.wall_ms[0].empty() || row.wall_ms[1].empty()) continue;
+    const double one = imp::host::median(row.wall_ms[0]);
+    const double two = imp::host::median(row.wall_ms[1]);
+    std::fprintf(stderr, "%8d %7zu %12.3f %12.3f %8.2f\n", layers, row.tets, one, two,
+                 one > 0 ? two / one : 0.0);
   }
   return 0;
 }

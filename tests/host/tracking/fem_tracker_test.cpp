@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <cstdlib>
 #include <limits>
 #include <random>
@@ -283,6 +284,40 @@ TEST(FemTracker, RotationalPreRegistrationKeepsTheDomeOnTheData) {
   // The sphere centre (mesh origin) is observable whatever the rotation.
   EXPECT_LT((tracker.T_base_mesh().translation() - scene.centre_m).norm(), 1e-3);
   EXPECT_LT(out.residual_rms_m, 0.5e-3);
+}
+
+// The helper threads of the FEM loops (FemTrackerConfig::threads) change when, not what: every
+// node of every frame is bit-identical to the tracker's on its own thread.
+TEST(FemTracker, HelperThreadsDoNotChangeTheResultByOneBit) {
+  const BalloonScene scene;
+  const TetMesh mesh = balloon_mesh(0.015);  // some 6 000 tets: many chunks per loop
+  FemTrackerConfig one;
+  one.threads = 1;
+  FemTrackerConfig three = one;
+  three.threads = 3;
+  FemTracker alone(mesh, pose_at(scene.centre_m), one);
+  FemTracker shared(mesh, pose_at(scene.centre_m), three);
+  std::mt19937 rng(11);
+  for (int k = 0; k < 12; ++k) {
+    const auto f = make_frame(scene, k / 30.0, true, rng);
+    const TrackedFrame& a = alone.track(f.cloud, scene.camera(), f.depth);
+    const TrackedFrame& b = shared.track(f.cloud, scene.camera(), f.depth);
+    ASSERT_EQ(b.status, a.status) << "frame " << k;
+    if (k > 0) {
+      ASSERT_EQ(a.status, TrackStatus::kTracked) << "frame " << k;
+    }
+    EXPECT_EQ(b.cg_iterations, a.cg_iterations) << "frame " << k;
+    const auto na = alone.node_positions();
+    const auto nb = shared.node_positions();
+    ASSERT_EQ(na.size(), nb.size());
+    ASSERT_EQ(0, std::memcmp(na.data(), nb.data(), na.size() * sizeof(na[0]))) << "frame " << k;
+  }
+  EXPECT_THROW(FemTracker(mesh, pose_at(scene.centre_m), [] {
+                 FemTrackerConfig c;
+                 c.threads = 0;
+                 return c;
+               }()),
+               std::invalid_argument);
 }
 
 class FemTrackerInput : public ::testing::Test {

@@ -62,7 +62,8 @@ class CorotationalModel {
   /// Returns the largest remaining update angle [rad]. @note allocation-free.
   double update_rotations(std::span<const Vec3> x, int max_iterations, double tolerance_rad);
 
-  /// f += −Σ_e R_e K_e (R_eᵀ x_e − X_e) [N] (X_e and K_e at the rest scale). @note allocation-free.
+  /// f += −Σ_e R_e K_e (R_eᵀ x_e − X_e) [N] (X_e and K_e at the rest scale). Uses the model's
+  /// own scratch: not to be called from two threads at once on one model. @note allocation-free.
   void add_forces(std::span<const Vec3> x, std::span<Vec3> f) const;
   /// a += scale · Σ_e R_e K_e R_eᵀ, `a` having pattern(). @note allocation-free.
   void add_stiffness(BlockSparseMatrix& a, double scale) const;

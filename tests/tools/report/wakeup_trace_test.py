@@ -121,32 +121,28 @@ class WakeupTrace(unittest.TestCase):
         self.assertAlmostEqual(t[("cyclictest", "earliest phase -> timer waking")][4], 500.0,
                                delta=0.01)
 
+    def write(self, name, text):
+        path = os.path.join(self.dir, name)
+        with open(path, "w") as f:
+            f.write(text)
+        return path
+
     def test_refuses_bad_input_with_a_message(self):
-        rc, _, err = run("analyse", "--trace", os.path.join(self.dir, "missing.txt"))
-        self.assertEqual(rc, 2)
-        self.assertIn("cannot read", err)
-        empty = os.path.join(self.dir, "empty.txt")
-        with open(empty, "w") as f:
-            f.write("# tracer: nop\nnot a trace line\n")
-        rc, _, err = run("analyse", "--trace", empty)
-        self.assertEqual(rc, 2)
-        self.assertIn("no trace events", err)
-        rc, _, err = run("analyse", "--trace", self.trace, "--min-wakes", "100000")
-        self.assertEqual(rc, 2)
-        self.assertIn("no real-time thread", err)
-        other = os.path.join(self.dir, "other.csv")
-        with open(other, "w") as f:
-            f.write("t_ns,wake_latency_ns\n5,1\n")
-        rc, _, err = run("analyse", "--trace", self.trace, "--telemetry", other)
-        self.assertEqual(rc, 2)
-        self.assertIn("falls inside the trace", err)
-        bad = os.path.join(self.dir, "bad.csv")
-        with open(bad, "w") as f:
-            f.write("t_ns,wake_latency_ns\nx,1\n")
-        rc, _, err = run("analyse", "--trace", self.trace, "--telemetry", bad)
-        self.assertEqual(rc, 2)
-        self.assertIn("integer", err)
-        self.assertNotIn("Traceback", err)
+        cases = [
+            (["--trace", os.path.join(self.dir, "missing.txt")], "cannot read"),
+            (["--trace", self.write("empty.txt", "# tracer: nop\nnot a trace line\n")],
+             "no trace events"),
+            (["--trace", self.trace, "--min-wakes", "100000"], "no real-time thread"),
+            (["--trace", self.trace, "--telemetry",
+              self.write("other.csv", "t_ns,wake_latency_ns\n5,1\n")], "falls inside the trace"),
+            (["--trace", self.trace, "--telemetry",
+              self.write("bad.csv", "t_ns,wake_latency_ns\nx,1\n")], "integer"),
+        ]
+        for args, message in cases:
+            rc, _, err = run("analyse", *args)
+            self.assertEqual(rc, 2, args)
+            self.assertIn(message, err)
+            self.assertNotIn("Traceback", err)
 
     def test_record_refuses_without_root_or_command(self):
         if os.geteuid() == 0:

@@ -56,11 +56,7 @@ void BlockSparseMatrix::multiply(std::span<const Vec3> x, std::span<Vec3> y,
       y[i] = sum;
     }
   };
-  if (ws != nullptr) {
-    ws->for_each(diag_.size(), kRowsPerChunk, rows);
-  } else {
-    rows(0, diag_.size());
-  }
+  rt::for_each_shared(ws, diag_.size(), kRowsPerChunk, rows);
 }
 
 }  // namespace imp::host::fem

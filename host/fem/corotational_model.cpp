@@ -79,8 +79,10 @@ CorotationalModel::CorotationalModel(const TetMesh& rest, const Material& materi
                           std::vector<int>& start, std::vector<int>& terms) {
     start.assign(buckets + 1, 0);
     for (std::size_t e = 0; e < m; ++e)
-      for (std::size_t k = 0; k < per_element; ++k) ++start[static_cast<std::size_t>(key(e, k)) + 1];
-    for (std::size_t b = 0; b < buckets; ++b) start[b + 1] += start[b];
+      for (std::size_t k = 0; k < per_element; ++k)
+        ++start[static_cast<std::size_t>(key(e, k)) + 1];
+    for (std::size_t b = 0; b < buckets; ++b)
+      start[b + 1] += start[b];
     terms.resize(static_cast<std::size_t>(start[buckets]));
     std::vector<int> fill(start.begin(), start.end() - 1);
     for (std::size_t e = 0; e < m; ++e)
@@ -88,10 +90,12 @@ CorotationalModel::CorotationalModel(const TetMesh& rest, const Material& materi
         terms[static_cast<std::size_t>(fill[static_cast<std::size_t>(key(e, k))]++)] =
             static_cast<int>(e * per_element + k);
   };
-  bucket(pattern_.block_count(), 16, [this](std::size_t e, std::size_t k) { return slots_[e][k]; },
-         slot_terms_start_, slot_terms_);
-  bucket(rest_.size(), 4, [this](std::size_t e, std::size_t i) { return tets_[e][i]; },
-         node_terms_start_, node_terms_);
+  bucket(
+      pattern_.block_count(), 16, [this](std::size_t e, std::size_t k) { return slots_[e][k]; },
+      slot_terms_start_, slot_terms_);
+  bucket(
+      rest_.size(), 4, [this](std::size_t e, std::size_t i) { return tets_[e][i]; },
+      node_terms_start_, node_terms_);
   rotation_change_.assign(m, 0.0);
   corner_force_.assign(4 * m, Vec3::Zero());
 }
@@ -103,56 +107,60 @@ void CorotationalModel::reset_rotations() {
 
 double CorotationalModel::update_rotations(std::span<const Vec3> x, int max_iterations,
                                            double tolerance_rad) {
-  share(tets_.size(), kElementsPerChunk, [&](std::size_t first, std::size_t last) {
-    for (std::size_t e = first; e < last; ++e) {
-      const Tet& t = tets_[e];
-      const Vec3& x0 = x[static_cast<std::size_t>(t[0])];
-      Mat3 ds;
-      for (int k = 0; k < 3; ++k)
-        ds.col(k) = x[static_cast<std::size_t>(t[static_cast<std::size_t>(k) + 1])] - x0;
-      const Mat3 f = ds * rest_shape_inverse_[e];
-      Mat3& r = rotation_[e];
-      double w = 0.0;
-      for (int it = 0; it < max_iterations; ++it) {
-        const Vec3 omega =
-            (r.col(0).cross(f.col(0)) + r.col(1).cross(f.col(1)) + r.col(2).cross(f.col(2))) /
-            (std::abs(r.col(0).dot(f.col(0)) + r.col(1).dot(f.col(1)) + r.col(2).dot(f.col(2))) +
-             1e-9);
-        w = omega.norm();
-        if (w < tolerance_rad) break;
-        r = Eigen::AngleAxisd(w, omega / w).toRotationMatrix() * r;
-      }
-      // Keep R orthonormal against round-off accumulated over many frames.
-      const Eigen::Quaterniond q(r);
-      r = q.normalized().toRotationMatrix();
-      rotation_change_[e] = w;
-    }
-  });
+  rt::for_each_shared(
+      ws_, tets_.size(), kElementsPerChunk, [&](std::size_t first, std::size_t last) {
+        for (std::size_t e = first; e < last; ++e) {
+          const Tet& t = tets_[e];
+          const Vec3& x0 = x[static_cast<std::size_t>(t[0])];
+          Mat3 ds;
+          for (int k = 0; k < 3; ++k)
+            ds.col(k) = x[static_cast<std::size_t>(t[static_cast<std::size_t>(k) + 1])] - x0;
+          const Mat3 f = ds * rest_shape_inverse_[e];
+          Mat3& r = rotation_[e];
+          double w = 0.0;
+          for (int it = 0; it < max_iterations; ++it) {
+            const Vec3 omega =
+                (r.col(0).cross(f.col(0)) + r.col(1).cross(f.col(1)) + r.col(2).cross(f.col(2))) /
+                (std::abs(r.col(0).dot(f.col(0)) + r.col(1).dot(f.col(1)) +
+                          r.col(2).dot(f.col(2))) +
+                 1e-9);
+            w = omega.norm();
+            if (w < tolerance_rad) break;
+            r = Eigen::AngleAxisd(w, omega / w).toRotationMatrix() * r;
+          }
+          // Keep R orthonormal against round-off accumulated over many frames.
+          const Eigen::Quaterniond q(r);
+          r = q.normalized().toRotationMatrix();
+          rotation_change_[e] = w;
+        }
+      });
   double worst = 0.0;
-  for (const double w : rotation_change_) worst = std::max(worst, w);
+  for (const double w : rotation_change_)
+    worst = std::max(worst, w);
   return worst;
 }
 
 void CorotationalModel::add_forces(std::span<const Vec3> x, std::span<Vec3> f) const {
   // Per element corner, then per node in element order: the serial scatter's sums exactly.
-  share(tets_.size(), kElementsPerChunk, [&](std::size_t first, std::size_t last) {
-    for (std::size_t e = first; e < last; ++e) {
-      const Tet& t = tets_[e];
-      const Mat3& r = rotation_[e];
-      std::array<Vec3, 4> u;
-      for (std::size_t j = 0; j < 4; ++j) {
-        const auto n = static_cast<std::size_t>(t[j]);
-        u[j] = r.transpose() * x[n] - rest_scale_ * rest_[n];
-      }
-      for (std::size_t i = 0; i < 4; ++i) {
-        Vec3 sum = Vec3::Zero();
-        for (std::size_t j = 0; j < 4; ++j)
-          sum.noalias() += stiffness_[e][4 * i + j] * u[j];
-        corner_force_[4 * e + i] = rest_scale_ * (r * sum);
-      }
-    }
-  });
-  share(rest_.size(), kNodesPerChunk, [&](std::size_t first, std::size_t last) {
+  rt::for_each_shared(ws_, tets_.size(), kElementsPerChunk,
+                      [&](std::size_t first, std::size_t last) {
+                        for (std::size_t e = first; e < last; ++e) {
+                          const Tet& t = tets_[e];
+                          const Mat3& r = rotation_[e];
+                          std::array<Vec3, 4> u;
+                          for (std::size_t j = 0; j < 4; ++j) {
+                            const auto n = static_cast<std::size_t>(t[j]);
+                            u[j] = r.transpose() * x[n] - rest_scale_ * rest_[n];
+                          }
+                          for (std::size_t i = 0; i < 4; ++i) {
+                            Vec3 sum = Vec3::Zero();
+                            for (std::size_t j = 0; j < 4; ++j)
+                              sum.noalias() += stiffness_[e][4 * i + j] * u[j];
+                            corner_force_[4 * e + i] = rest_scale_ * (r * sum);
+                          }
+                        }
+                      });
+  rt::for_each_shared(ws_, rest_.size(), kNodesPerChunk, [&](std::size_t first, std::size_t last) {
     for (std::size_t n = first; n < last; ++n) {
       const auto end = static_cast<std::size_t>(node_terms_start_[n + 1]);
       for (auto c = static_cast<std::size_t>(node_terms_start_[n]); c < end; ++c)
@@ -163,18 +171,19 @@ void CorotationalModel::add_forces(std::span<const Vec3> x, std::span<Vec3> f) c
 
 void CorotationalModel::add_stiffness(BlockSparseMatrix& a, double scale) const {
   const double s = scale * rest_scale_;
-  share(slot_terms_start_.size() - 1, kBlocksPerChunk, [&](std::size_t first, std::size_t last) {
-    for (std::size_t b = first; b < last; ++b) {
-      Mat3& block = a.block(static_cast<int>(b));
-      const auto end = static_cast<std::size_t>(slot_terms_start_[b + 1]);
-      for (auto c = static_cast<std::size_t>(slot_terms_start_[b]); c < end; ++c) {
-        const auto term = static_cast<std::size_t>(slot_terms_[c]);
-        const std::size_t e = term / 16;
-        const Mat3& r = rotation_[e];
-        block.noalias() += s * (r * stiffness_[e][term % 16] * r.transpose());
-      }
-    }
-  });
+  rt::for_each_shared(
+      ws_, slot_terms_start_.size() - 1, kBlocksPerChunk, [&](std::size_t first, std::size_t last) {
+        for (std::size_t b = first; b < last; ++b) {
+          Mat3& block = a.block(static_cast<int>(b));
+          const auto end = static_cast<std::size_t>(slot_terms_start_[b + 1]);
+          for (auto c = static_cast<std::size_t>(slot_terms_start_[b]); c < end; ++c) {
+            const auto term = static_cast<std::size_t>(slot_terms_[c]);
+            const std::size_t e = term / 16;
+            const Mat3& r = rotation_[e];
+            block.noalias() += s * (r * stiffness_[e][term % 16] * r.transpose());
+          }
+        }
+      });
 }
 
 void CorotationalModel::add_mass(BlockSparseMatrix& a, double scale) const {

@@ -90,18 +90,8 @@ class CorotationalModel {
   std::vector<int> slot_terms_start_, slot_terms_;
   /// For each node, the element corners it sums (e·4 + i), in element order.
   std::vector<int> node_terms_start_, node_terms_;
-  std::vector<double> rotation_change_;       ///< update_rotations(): last update angle per element
-  mutable std::vector<Vec3> corner_force_;    ///< add_forces(): R_e Σ_j K_ij u_j per corner (e·4 + i)
-
-  /// Runs body(begin, end) over [0, n), shared with ws_ when there is one.
-  template <class F>
-  void share(std::size_t n, std::size_t grain, F&& body) const {
-    if (ws_ != nullptr) {
-      ws_->for_each(n, grain, body);
-    } else {
-      body(std::size_t{0}, n);
-    }
-  }
+  std::vector<double> rotation_change_;     ///< update_rotations(): last update angle per element
+  mutable std::vector<Vec3> corner_force_;  ///< add_forces(): R_e Σ_j K_ij u_j per corner (e·4 + i)
 };
 
 }  // namespace imp::host::fem

@@ -30,14 +30,16 @@ WorkSharing::WorkSharing(int helpers) {
     throw std::invalid_argument("WorkSharing: helpers must be in 0..64, got " +
                                 std::to_string(helpers));
   threads_.reserve(static_cast<std::size_t>(helpers));
-  for (int i = 0; i < helpers; ++i) threads_.emplace_back([this] { helper_loop(); });
+  for (int i = 0; i < helpers; ++i)
+    threads_.emplace_back([this] { helper_loop(); });
 }
 
 WorkSharing::~WorkSharing() {
   quit_.store(true, std::memory_order_release);
   generation_.fetch_add(1, std::memory_order_seq_cst);
   generation_.notify_all();
-  for (std::thread& t : threads_) t.join();
+  for (std::thread& t : threads_)
+    t.join();
 }
 
 std::uint32_t WorkSharing::work() {

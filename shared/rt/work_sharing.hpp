@@ -42,7 +42,8 @@ class WorkSharing {
   template <class F>
   void for_each(std::size_t n, std::size_t grain, F&& f) {
     using Fn = std::remove_reference_t<F>;
-    run(n, grain, [](void* ctx, std::size_t b, std::size_t e) { (*static_cast<Fn*>(ctx))(b, e); },
+    run(
+        n, grain, [](void* ctx, std::size_t b, std::size_t e) { (*static_cast<Fn*>(ctx))(b, e); },
         const_cast<void*>(static_cast<const void*>(&f)));
   }
 
@@ -75,5 +76,16 @@ class WorkSharing {
   std::size_t grain_ = 1;
   std::vector<std::thread> threads_;
 };
+
+/// f(0, n) on the caller when `ws` is null, else ws->for_each(n, grain, f): for code that
+/// shares its loops only when it has been given helpers.
+template <class F>
+void for_each_shared(WorkSharing* ws, std::size_t n, std::size_t grain, F&& f) {
+  if (ws != nullptr) {
+    ws->for_each(n, grain, f);
+  } else if (n > 0) {
+    f(std::size_t{0}, n);
+  }
+}
 
 }  // namespace imp::rt

@@ -18,7 +18,9 @@ class Batch {
  public:
   Batch(std::vector<BatchJob> jobs, const host::PipelineConfig& pipeline,
         const control::ControllerConfig& controller, const BatchOptions& options)
-      : pipeline_(for_workers(pipeline, options.workers)), controller_(controller), options_(options),
+      : pipeline_(for_workers(pipeline, options.workers)),
+        controller_(controller),
+        options_(options),
         queue_(std::make_move_iterator(jobs.begin()), std::make_move_iterator(jobs.end())),
         slots_(static_cast<std::size_t>(std::max(1, options.workers))) {}
 

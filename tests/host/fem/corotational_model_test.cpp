@@ -204,7 +204,8 @@ TEST(CorotationalModel, SharedLoopsGiveTheSerialResultsBitForBit) {
   EXPECT_TRUE(same(ya, yb));
   // And the work was really shared out: the loops above have tens of chunks each.
   double force_norm = 0.0;
-  for (const Vec3& f : fa) force_norm += f.norm();
+  for (const Vec3& f : fa)
+    force_norm += f.norm();
   EXPECT_GT(force_norm, 0.0);
 }
 

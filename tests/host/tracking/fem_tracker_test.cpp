@@ -6,8 +6,8 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <random>
 #include <string>
@@ -312,11 +312,12 @@ TEST(FemTracker, HelperThreadsDoNotChangeTheResultByOneBit) {
     ASSERT_EQ(na.size(), nb.size());
     ASSERT_EQ(0, std::memcmp(na.data(), nb.data(), na.size() * sizeof(na[0]))) << "frame " << k;
   }
-  EXPECT_THROW(FemTracker(mesh, pose_at(scene.centre_m), [] {
-                 FemTrackerConfig c;
-                 c.threads = 0;
-                 return c;
-               }()),
+  EXPECT_THROW(FemTracker(mesh, pose_at(scene.centre_m),
+                          [] {
+                            FemTrackerConfig c;
+                            c.threads = 0;
+                            return c;
+                          }()),
                std::invalid_argument);
 }
 

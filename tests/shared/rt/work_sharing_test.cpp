@@ -27,8 +27,8 @@ TEST(WorkSharing, RunsEveryIndexExactlyOnce) {
     EXPECT_EQ(ws.helpers(), helpers);
     for (const std::size_t n : {std::size_t{0}, std::size_t{1}, std::size_t{7}, std::size_t{256},
                                 std::size_t{1000}, std::size_t{4099}}) {
-      for (const std::size_t grain : {std::size_t{0}, std::size_t{1}, std::size_t{64},
-                                      std::size_t{5000}}) {
+      for (const std::size_t grain :
+           {std::size_t{0}, std::size_t{1}, std::size_t{64}, std::size_t{5000}}) {
         auto hits = std::make_unique<std::atomic<int>[]>(n + 1);
         std::atomic<std::size_t> calls{0};
         ws.for_each(n, grain, [&](std::size_t b, std::size_t e) {
@@ -37,7 +37,8 @@ TEST(WorkSharing, RunsEveryIndexExactlyOnce) {
           if (helpers > 0) {
             EXPECT_LE(e - b, std::max<std::size_t>(grain, 1));
           }
-          for (std::size_t i = b; i < e; ++i) hits[i].fetch_add(1, std::memory_order_relaxed);
+          for (std::size_t i = b; i < e; ++i)
+            hits[i].fetch_add(1, std::memory_order_relaxed);
           calls.fetch_add(1, std::memory_order_relaxed);
         });
         for (std::size_t i = 0; i < n; ++i)
@@ -54,7 +55,8 @@ TEST(WorkSharing, GivesTheSerialLoopsResultsBitForBit) {
   IMP_SKIP_UNLESS_THREADS_START();
   const std::size_t n = 20'000;
   std::vector<double> in(n);
-  for (std::size_t i = 0; i < n; ++i) in[i] = std::sin(0.37 * static_cast<double>(i)) * 1e3;
+  for (std::size_t i = 0; i < n; ++i)
+    in[i] = std::sin(0.37 * static_cast<double>(i)) * 1e3;
   auto body = [&](std::vector<double>& out) {
     return [&in, &out](std::size_t b, std::size_t e) {
       for (std::size_t i = b; i < e; ++i) {
@@ -100,10 +102,12 @@ TEST(WorkSharing, SurvivesManyShortCallsBackToBack) {
   for (std::uint64_t call = 1; call <= 20'000; ++call) {
     const std::size_t n = 1 + call % 3000;
     ws.for_each(n, 97, [&](std::size_t b, std::size_t e) {
-      for (std::size_t i = b; i < e; ++i) out[i] = call * (i + 1);
+      for (std::size_t i = b; i < e; ++i)
+        out[i] = call * (i + 1);
     });
     std::uint64_t sum = 0;
-    for (std::size_t i = 0; i < n; ++i) sum += out[i];
+    for (std::size_t i = 0; i < n; ++i)
+      sum += out[i];
     ASSERT_EQ(sum, call * (n * (n + 1) / 2)) << "call " << call;
   }
 }

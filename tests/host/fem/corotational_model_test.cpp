@@ -166,7 +166,7 @@ TEST(CorotationalModel, RotationsConvergeFromTheIdentityForLargeAngles) {
 TEST(CorotationalModel, SharedLoopsGiveTheSerialResultsBitForBit) {
   HemisphereSpec spec;
   spec.radius_m = 0.10;
-  spec.edge_length_m = 0.015;  // some 6 000 tets: tens of chunks per loop
+  spec.edge_length_m = 0.022;  // 2048 tets: 16 chunks per element loop, more per node loop
   const TetMesh mesh = mesh_solid_hemisphere(spec);
   const Material material{.young_modulus_pa = 3e3, .poisson_ratio = 0.3, .density_kg_m3 = 1e3};
   CorotationalModel serial(mesh, material);

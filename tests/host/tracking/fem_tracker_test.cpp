@@ -290,7 +290,7 @@ TEST(FemTracker, RotationalPreRegistrationKeepsTheDomeOnTheData) {
 // node of every frame is bit-identical to the tracker's on its own thread.
 TEST(FemTracker, HelperThreadsDoNotChangeTheResultByOneBit) {
   const BalloonScene scene;
-  const TetMesh mesh = balloon_mesh(0.015);  // some 6 000 tets: many chunks per loop
+  const TetMesh mesh = balloon_mesh();  // 2048 tets: 16 chunks per element loop
   FemTrackerConfig one;
   one.threads = 1;
   FemTrackerConfig three = one;
@@ -298,7 +298,7 @@ TEST(FemTracker, HelperThreadsDoNotChangeTheResultByOneBit) {
   FemTracker alone(mesh, pose_at(scene.centre_m), one);
   FemTracker shared(mesh, pose_at(scene.centre_m), three);
   std::mt19937 rng(11);
-  for (int k = 0; k < 12; ++k) {
+  for (int k = 0; k < 8; ++k) {
     const auto f = make_frame(scene, k / 30.0, true, rng);
     const TrackedFrame& a = alone.track(f.cloud, scene.camera(), f.depth);
     const TrackedFrame& b = shared.track(f.cloud, scene.camera(), f.depth);

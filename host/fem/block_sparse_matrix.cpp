@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "shared/rt/work_sharing.hpp"
+
 namespace imp::host::fem {
 
 BlockSparseMatrix::BlockSparseMatrix(std::size_t node_count, std::span<const Tet> tets) {

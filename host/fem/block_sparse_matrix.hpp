@@ -11,7 +11,10 @@
 #include <Eigen/Core>
 
 #include "host/mesh/tet_mesh.hpp"
-#include "shared/rt/work_sharing.hpp"
+
+namespace imp::rt {
+class WorkSharing;  // shared/rt/work_sharing.hpp: only the .cpp files that share loops need it
+}  // namespace imp::rt
 
 namespace imp::host::fem {
 

@@ -8,6 +8,8 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 
+#include "shared/rt/work_sharing.hpp"
+
 namespace imp::host::fem {
 
 namespace {

@@ -15,6 +15,7 @@
 #include "host/fem/pcg_solver.hpp"
 #include "host/tracking/depth_render.hpp"
 #include "host/tracking/hash_grid.hpp"
+#include "shared/rt/work_sharing.hpp"
 
 namespace imp::host {
 

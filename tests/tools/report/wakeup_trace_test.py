@@ -93,33 +93,34 @@ class WakeupTrace(unittest.TestCase):
                            "--period-us", "5000")
         self.assertEqual(rc, 0, err)
         t = tables(out)
-        for who in ("cyclictest", "imp-target"):
-            self.assertAlmostEqual(t[(who, "waking -> switched in")][0], 10.0, delta=0.01)
-            self.assertAlmostEqual(t[(who, "switched in -> syscall exit")][0], 6.0, delta=0.01)
-            self.assertEqual(t[(who, "waking -> switched in")][5], WAKES)
-        self.assertAlmostEqual(t[("cyclictest", "syscall exit -> next syscall")][2], 8.0,
-                               delta=0.01)
-        self.assertAlmostEqual(t[("imp-target", "syscall exit -> next syscall")][0], 8.0,
-                               delta=0.01)
-        self.assertAlmostEqual(t[("imp-target", "syscall exit -> next syscall")][2], 308.0,
-                               delta=0.01)
-        self.assertAlmostEqual(t[("imp-target", "switched in -> next syscall")][4], 314.0,
-                               delta=0.01)
-        # From the deadlines of the telemetry: timer 20 µs, switched in 30, measured 41 µs
-        # (clock read 3 µs before the next system call), 341 µs for the slow ones.
-        key = "imp-target"
-        self.assertAlmostEqual(t[(key, "deadline -> timer waking")][0], 20.0, delta=0.01)
-        self.assertAlmostEqual(t[(key, "deadline -> switched in")][0], 30.0, delta=0.01)
-        self.assertAlmostEqual(t[(key, "syscall exit -> clock read")][0], 5.0, delta=0.01)
-        self.assertAlmostEqual(t[(key, "measured wake-up latency")][0], 41.0, delta=0.01)
-        self.assertAlmostEqual(t[(key, "measured wake-up latency")][4], 341.0, delta=0.01)
-        self.assertEqual(t[(key, "measured wake-up latency")][5], WAKES)
-        # The phase estimate without telemetry: cyclictest's one late timer (+500 µs) is its
-        # max; its other wake-ups all sit at the earliest phase, so their delay reads 0.
-        self.assertAlmostEqual(t[("cyclictest", "earliest phase -> timer waking")][0], 0.0,
-                               delta=0.01)
-        self.assertAlmostEqual(t[("cyclictest", "earliest phase -> timer waking")][4], 500.0,
-                               delta=0.01)
+        P50, P99, MAX, N = 0, 2, 4, 5  # columns: p50 p90 p99 p99.9 max n
+        expected = [
+            ("cyclictest", "waking -> switched in", P50, 10.0),
+            ("cyclictest", "waking -> switched in", N, WAKES),
+            ("cyclictest", "switched in -> syscall exit", P50, 6.0),
+            ("cyclictest", "syscall exit -> next syscall", P99, 8.0),
+            ("imp-target", "waking -> switched in", P50, 10.0),
+            ("imp-target", "waking -> switched in", N, WAKES),
+            ("imp-target", "switched in -> syscall exit", P50, 6.0),
+            ("imp-target", "syscall exit -> next syscall", P50, 8.0),
+            ("imp-target", "syscall exit -> next syscall", P99, 308.0),
+            ("imp-target", "switched in -> next syscall", MAX, 314.0),
+            # From the deadlines of the telemetry: timer 20 µs, switched in 30, measured 41 µs
+            # (clock read 3 µs before the next system call), 341 µs for the slow ones.
+            ("imp-target", "deadline -> timer waking", P50, 20.0),
+            ("imp-target", "deadline -> switched in", P50, 30.0),
+            ("imp-target", "syscall exit -> clock read", P50, 5.0),
+            ("imp-target", "measured wake-up latency", P50, 41.0),
+            ("imp-target", "measured wake-up latency", MAX, 341.0),
+            ("imp-target", "measured wake-up latency", N, WAKES),
+            # The phase estimate without telemetry: cyclictest's one late timer (+500 µs) is
+            # its max; its other wake-ups all sit at the earliest phase, so their delay reads 0.
+            ("cyclictest", "earliest phase -> timer waking", P50, 0.0),
+            ("cyclictest", "earliest phase -> timer waking", MAX, 500.0),
+        ]
+        for who, row, column, value in expected:
+            self.assertAlmostEqual(t[(who, row)][column], value, delta=0.01,
+                                   msg="%s: %s, column %d" % (who, row, column))
 
     def write(self, name, text):
         path = os.path.join(self.dir, name)

@@ -5,11 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
 
-#include <Eigen/SVD>
+#include <Eigen/Eigenvalues>
 
 #include "tests/target/robot/arm_fixture.hpp"
 
@@ -50,9 +51,13 @@ TEST_F(JointFriction, TorquesAreFrictionAndDampingOnTheJointVelocityOfTheTwist) 
     const robot::JointVector q = test::random_joints(model_, rng, 0.2);
     const robot::RobotWorkspace ws = at(q);
     // Away from singularities (smallest singular value of J ≥ 0.05) the regularisation moves
-    // q̇_d by at most λ²/σ² ≈ 4e-4 of |q̇|: below 2e-4 rad/s here.
-    const double sigma_min =
-        Eigen::JacobiSVD<robot::Jacobian>(ws.J_base_tool).singularValues().minCoeff();
+    // q̇_d by at most λ²/σ² ≈ 4e-4 of |q̇|: below 2e-4 rad/s here. σ² are the eigenvalues of
+    // JᵀJ (the symmetric solver compiles in a third of an SVD's time).
+    const Eigen::MatrixXd jtj = ws.J_base_tool.transpose() * ws.J_base_tool;
+    const double sigma_min = std::sqrt(std::max(
+        0.0, Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(jtj, Eigen::EigenvaluesOnly)
+                 .eigenvalues()
+                 .minCoeff()));
     if (sigma_min < 0.05) continue;
     ++checked;
     robot::JointVector qd(q.size());

@@ -10,6 +10,10 @@
 //   BM_Tick/SocketPairBus   the same over the real Unix-socket bus (≈ 11 system calls per tick);
 //   BM_Tick_Baseline        the stiffness law alone (FK + Jacobian + gravity + law), the part of
 //                           the tick that no lookup, map, safety or CAN work can avoid.
+// A snapshot is offered before every 7th tick (200 Hz ticks, 30 Hz camera), outside the timing
+// but on the benchmark's own thread, so its decode, grid and velocity estimate (about 2 MB of
+// memory traffic for 4 096 vertices) leave the next tick a cold cache. Counters swap_median_us
+// and swap_p99_us are those ticks' alone, steady_p999_us the others'.
 // `imp bench` prints ratio = tick / law. Goal (DESIGN.md section 9): median ≤ 5 µs, p99.9 ≤ 20 µs
 // of compute for the tick with an in-memory bus. Counter stalls_per_ms (see report()) compares
 // the rate of > 12 µs samples of the tick with that of the law alone.
@@ -136,10 +140,11 @@ void run_ticks(benchmark::State& state, bus::CanBus& can, Serve&& serve) {
     now += 5 * rt::kNsPerMs;
   }
   Telemetry t;
-  rt::Histogram h;
+  rt::Histogram steady, swap;  // ticks without and with a new snapshot
   std::uint64_t tracking = 0;
   for (auto _ : state) {
-    if (seq % 7 == 0) {
+    const bool fresh = seq % 7 == 0;
+    if (fresh) {
       state.PauseTiming();
       (void)controller->offer_snapshot(w.patch->state, now, ++seq, 1);
       state.ResumeTiming();
@@ -148,7 +153,7 @@ void run_ticks(benchmark::State& state, bus::CanBus& can, Serve&& serve) {
     }
     const std::int64_t t0 = rt::monotonic_ns();
     const Mode m = controller->tick(now);
-    h.record(rt::monotonic_ns() - t0);
+    (fresh ? swap : steady).record(rt::monotonic_ns() - t0);
     if (m == Mode::kTracking) ++tracking;
     serve();
     while (controller->pop_telemetry(t)) {
@@ -157,7 +162,12 @@ void run_ticks(benchmark::State& state, bus::CanBus& can, Serve&& serve) {
   }
   if (tracking != static_cast<std::uint64_t>(state.iterations()))
     state.SkipWithError("the controller left TRACKING");
-  report(state, h);
+  rt::Histogram all = steady;
+  all.merge(swap);
+  report(state, all);
+  state.counters["swap_median_us"] = static_cast<double>(swap.quantile_ns(0.5)) * 1e-3;
+  state.counters["swap_p99_us"] = static_cast<double>(swap.quantile_ns(0.99)) * 1e-3;
+  state.counters["steady_p999_us"] = static_cast<double>(steady.quantile_ns(0.999)) * 1e-3;
   state.counters["triangles"] = w.patch->topology.triangle_count;
 }
 

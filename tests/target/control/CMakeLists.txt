@@ -1,6 +1,13 @@
 # Tests of target/control: the stiffness law, the planner, the controller (modes, safety,
 # handoffs), their fixed-memory proofs and the benchmarks.
-imp_test(stiffness_law_test SOURCES stiffness_law_test.cpp DEPS imp_control)
+# The two simulated free motions (energy over many integration steps) are their own test, label
+# accuracy: the sanitizer phase of tools/test leaves them out (20 s of its time, the law's code
+# runs in every other case there too).
+set(_law_accuracy "StiffnessLaw.DampedFreeMotionNeverGainsEnergy:StiffnessLaw.UndampedFreeMotionConservesEnergyOnlyWithTheCouplingMoment")
+imp_test(stiffness_law_test SOURCES stiffness_law_test.cpp DEPS imp_control
+         ARGS --gtest_filter=-${_law_accuracy})
+imp_test(stiffness_law_accuracy_test EXECUTABLE stiffness_law_test LABELS unit accuracy
+         ARGS --gtest_filter=${_law_accuracy})
 target_compile_definitions(stiffness_law_test PRIVATE IMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 imp_test(joint_friction_test SOURCES joint_friction_test.cpp DEPS imp_control)
 target_compile_definitions(joint_friction_test PRIVATE IMP_TEST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -34,6 +34,7 @@ ns_host="impph$$" ns_world="imppw$$"  # also the veth ends' names (at most 15 ch
 net=$((1 + $$ % 250))
 ip_host="10.215.$net.1" ip_world="10.215.$net.2"
 . "$SRC/tests/tools/imp/split_link.sh"
+. "$SRC/tests/tools/imp/host_latency.sh"
 cleanup() {
   kill $ct_pid $run_pid 2>/dev/null
   split_link_down "$ns_host" "$ns_world"
@@ -175,9 +176,9 @@ read -r agree share share_ticks <<<"$(tracking_share ${t_down:+"$t_down"})"
 awk -v a="$agree" 'BEGIN { exit !(a != "none" && a >= 0.99) }' ||
   fail "the mode followed the snapshot age on only $agree of the ticks while the host ran (bound 0.99)"
 echo "modes while the host ran: $agree of the ticks in the mode their snapshot's age calls for"
-use_p99=$(sed -n 's/.*capture→use .* p99=\([0-9.]*\) ms.*/\1/p' "$DIR/target.out")
+use_p99=$(capture_to_use_p99 "$DIR/target.out")
 window_name="TRACKING share while the host ran$([ "$split" -eq 1 ] && echo ", outside the outage")"
-if awk -v p="${use_p99:-999}" 'BEGIN { exit !(p < 150) }'; then
+if kept_stale_latency "$use_p99"; then
   awk -v s="$share" 'BEGIN { exit !(s != "none" && s >= 0.95) }' ||
     fail "$window_name: $share of $share_ticks ticks (goal 0.95; capture→use p99 $use_p99 ms)"
   echo "$window_name: $share of $share_ticks ticks (goal 0.95; capture→use p99 $use_p99 ms)"
@@ -232,7 +233,7 @@ PY
     if (f < 0 || f > 3.0) exit 1 }' ||
     fail "link down: HOLD at the snapshot age $hold_age s (expected 1 s), STALE at $stale_age s (expected 0.15 s; it arrived stale: $arrived_stale), that snapshot captured $captured_after s after the link went down (expected < 0.5); link up: a new snapshot after $fresh_after s (expected < 3)"
   # TRACKING again within 3 s when the host keeps its latency (see the TRACKING share above).
-  if awk -v p="${use_p99:-999}" 'BEGIN { exit !(p < 150) }'; then
+  if kept_stale_latency "$use_p99"; then
     awk -v b="$back_after" 'BEGIN { exit !(b >= -0.05 && b <= 3.0) }' ||
       fail "link up: TRACKING again only $back_after s after it (expected < 3 s)"
     back_note="TRACKING again $back_after s after it"

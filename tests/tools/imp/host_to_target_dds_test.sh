@@ -29,6 +29,7 @@ ns_host="imph$$" ns_target="impt$$"  # also the veth ends' names (at most 15 cha
 net=$((1 + $$ % 250))
 ip_host="10.214.$net.1" ip_target="10.214.$net.2"
 . "$SRC/tests/tools/imp/split_link.sh"
+. "$SRC/tests/tools/imp/host_latency.sh"
 cleanup() {
   kill $target_pid $host_pid 2>/dev/null
   split_link_down "$ns_host" "$ns_target"
@@ -147,17 +148,18 @@ if [ "$split" -eq 1 ]; then
   # TRACKING again within 3 s of the link coming back needs a snapshot younger than 0.15 s at
   # its first tick: held to it when the host keeps that latency (capture→use p99 under 150 ms);
   # on a machine too slow for that, the first young snapshot is the host's speed, not the link's.
-  use_p99=$(sed -n 's/.*capture→use .* p99=\([0-9.]*\) ms.*/\1/p' "$DIR/target.out")
-  max_back=3.0 back_note=""
-  if ! awk -v p="${use_p99:-999}" 'BEGIN { exit !(p < 150) }'; then
+  use_p99=$(capture_to_use_p99 "$DIR/target.out")
+  max_back=3.0 back_note="" back_goal="TRACKING within 3 s of the link coming back"
+  if ! kept_stale_latency "$use_p99"; then
     max_back=1e9 back_note=" (not held to 3 s: capture→use p99 ${use_p99:-?} ms)"
+    back_goal="TRACKING again after the link came back$back_note"
   fi
   awk -v d="$down_s" -v u="$up_s" -v s="$stale2" -v h="$hold2" -v b="$back2" -v mb="$max_back" 'BEGIN {
     # As for the kill; and TRACKING again after the link came back.
     if (s - d < -0.4 || s - d > 0.6) exit 1
     if (h - s < 0.65 || h - s > 1.05) exit 1
     if (b < u - 0.2 || b - u > mb) exit 1 }' ||
-    fail "link down at $down_s s, up at $up_s s: STALE at $stale2 s, HOLD at $hold2 s, TRACKING at $back2 s (expected as for the kill, and TRACKING within 3 s of the link coming back)"
+    fail "link down at $down_s s, up at $up_s s: STALE at $stale2 s, HOLD at $hold2 s, TRACKING at $back2 s (expected as for the kill, and $back_goal)"
   echo "link down at $down_s s: STALE at $stale2 s, HOLD at $hold2 s; up at $up_s s: TRACKING" \
        "again at $back2 s$back_note"
 fi

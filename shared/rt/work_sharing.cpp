@@ -42,18 +42,19 @@ WorkSharing::~WorkSharing() {
     t.join();
 }
 
-std::uint32_t WorkSharing::work() {
-  std::uint32_t ran = 0;
+void WorkSharing::work(bool helper) {
   for (;;) {
     std::uint64_t v = claim_.load(std::memory_order_acquire);
-    if ((v & kLow) >= (v >> 32)) return ran;
+    if ((v & kLow) >= (v >> 32)) return;
     if (!claim_.compare_exchange_weak(v, v + 1, std::memory_order_acq_rel,
                                       std::memory_order_acquire))
       continue;
     const std::size_t chunk = static_cast<std::size_t>(v & kLow);
     const std::size_t begin = chunk * grain_;
     body_(ctx_, begin, std::min(n_, begin + grain_));
-    ++ran;
+    // Counted before the chunk is marked done, so that the caller, once it has seen every
+    // chunk done (an acquire of done_), sees the count too.
+    if (helper) helper_chunks_.fetch_add(1, std::memory_order_relaxed);
     // Dekker with the caller's caller_waiting_ store: it either sees this count or is woken.
     const std::uint32_t finished = done_.fetch_add(1, std::memory_order_seq_cst) + 1;
     if (finished == static_cast<std::uint32_t>(v >> 32) &&
@@ -84,8 +85,7 @@ void WorkSharing::helper_loop() {
     }
     seen = generation_.load(std::memory_order_acquire);
     if (quit_.load(std::memory_order_acquire)) return;
-    const std::uint32_t ran = work();
-    if (ran > 0) helper_chunks_.fetch_add(ran, std::memory_order_relaxed);
+    work(/*helper=*/true);
   }
 }
 
@@ -108,7 +108,7 @@ void WorkSharing::run(std::size_t n, std::size_t grain, Body body, void* ctx) {
   claim_.store(static_cast<std::uint64_t>(chunks) << 32, std::memory_order_release);
   generation_.fetch_add(1, std::memory_order_seq_cst);
   if (sleepers_.load(std::memory_order_seq_cst) > 0) generation_.notify_all();
-  (void)work();
+  work(/*helper=*/false);
   const auto total = static_cast<std::uint32_t>(chunks);
   // What is left runs on a helper now: spin briefly (a chunk is short), then sleep.
   const std::int64_t until = monotonic_ns() + kCallerSpinNs;

@@ -47,7 +47,8 @@ class WorkSharing {
         const_cast<void*>(static_cast<const void*>(&f)));
   }
 
-  /// Chunks run by helpers since construction (a statistic: 0 on a machine with no free core).
+  /// Chunks run by helpers since construction (a statistic: 0 on a machine with no free core),
+  /// complete for every for_each() that has returned.
   [[nodiscard]] std::uint64_t helper_chunks() const {
     return helper_chunks_.load(std::memory_order_relaxed);
   }
@@ -55,8 +56,9 @@ class WorkSharing {
  private:
   using Body = void (*)(void* ctx, std::size_t begin, std::size_t end);
   void run(std::size_t n, std::size_t grain, Body body, void* ctx);
-  /// Claims and runs chunks of the current job until none is left; returns how many it ran.
-  std::uint32_t work();
+  /// Claims and runs chunks of the current job until none is left (`helper`: counted in
+  /// helper_chunks()).
+  void work(bool helper);
   void helper_loop();
 
   // The claim word: chunk count in the high half, next chunk in the low half. A helper claims

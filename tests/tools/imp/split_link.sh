@@ -5,9 +5,9 @@
 #   1 with the reason in $split_why_not (nothing is left behind: split_link_down is safe to call).
 # split_link_down NS_A NS_B: removes both namespaces (and so the veth pair).
 # cyclone_xml INTERFACE PEER: a Cyclone configuration on INTERFACE only, no multicast, PEER as
-#   the only unicast peer (the deployment configuration of docs/deployment.md), with a socket
-#   receive buffer that holds a few 1.5 MB camera frames (the kernel default, 208 kB, drops
-#   the fragments of one in three on a veth link).
+#   the only unicast peer, participants announced every second (the deployment configuration of
+#   docs/deployment.md), with a socket receive buffer that holds a few 1.5 MB camera frames (the
+#   kernel default, 208 kB, drops the fragments of one in three on a veth link).
 split_why_not=""
 split_link_up() {
   local a="$1" b="$2" ip_a="$3" ip_b="$4"
@@ -42,7 +42,7 @@ cyclone_xml() {
   <General><Interfaces><NetworkInterface name="$1" multicast="false"/></Interfaces>
     <AllowMulticast>false</AllowMulticast><MaxMessageSize>65500B</MaxMessageSize></General>
   <Discovery><ParticipantIndex>auto</ParticipantIndex>
-    <MaxAutoParticipantIndex>20</MaxAutoParticipantIndex>
+    <MaxAutoParticipantIndex>20</MaxAutoParticipantIndex><SPDPInterval>1s</SPDPInterval>
     <Peers><Peer Address="$2"/></Peers></Discovery>
   <Sizing><ReceiveBufferSize>4MiB</ReceiveBufferSize></Sizing>
   <Internal><SocketReceiveBufferSize min="4MB"/></Internal>

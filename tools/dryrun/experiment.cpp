@@ -99,7 +99,6 @@ class HostSide final : public sim::FrameSink {
             : 1.0 - static_cast<double>(truth.object_pixels) /
                         static_cast<double>(free_truth_.object_pixels);
     record.occlusion_fraction = std::clamp(record.occlusion_fraction, 0.0, 1.0);
-    frames.push_back(record);
 
     // The tool's position as the target reports it (its forward kinematics, ControllerStatus
     // in the split), for the point cloud's clearance around the tool.
@@ -133,16 +132,27 @@ class HostSide final : public sim::FrameSink {
           ++patch_n[seen];
         }
       }
+      double rms[2];
+      for (int seen = 0; seen < 2; ++seen)
+        rms[seen] = patch_n[seen] == 0
+                        ? std::numeric_limits<double>::quiet_NaN()
+                        : std::sqrt(patch_sq[seen] / static_cast<double>(patch_n[seen]));
+      record.patch_occluded_rms_m = rms[0];
+      record.patch_visible_rms_m = rms[1];
       if (frame.capture_time_ns >= 1'000'000'000) {
-        for (int seen = 0; seen < 2; ++seen) {
-          if (patch_n[seen] == 0) continue;
-          const double rms = std::sqrt(patch_sq[seen] / static_cast<double>(patch_n[seen]));
-          double& worst = seen ? patch_visible_worst : patch_occluded_worst;
-          worst = std::max(worst, rms);
+        if (patch_n[1] > 0) {
+          patch_visible_worst = std::max(patch_visible_worst, rms[1]);
+          ++patch_frames_with_visible;
+          if (rms[1] > kPatchVisibleGoalM) ++patch_frames_visible_over;
         }
-        if (patch_n[0] > 0) ++patch_frames_with_occluded;
+        if (patch_n[0] > 0) {
+          patch_occluded_worst = std::max(patch_occluded_worst, rms[0]);
+          ++patch_frames_with_occluded;
+          if (rms[0] > kPatchOccludedGoalM) ++patch_frames_occluded_over;
+        }
       }
     }
+    frames.push_back(record);
     if (out.topology != nullptr) {
       session_topology_ = std::make_unique<geo::PatchTopology>(*out.topology);
     }
@@ -192,7 +202,8 @@ class HostSide final : public sim::FrameSink {
   double scs_radius_m = -1.0;  ///< true R when the SCS was made (the first topology's frame)
   eval::StatsAccumulator dome_visible, dome_occluded;  ///< tracker radial errors [m]
   double patch_visible_worst = 0.0, patch_occluded_worst = 0.0;  ///< worst frame RMS [m]
-  std::size_t patch_frames_with_occluded = 0;
+  std::size_t patch_frames_with_visible = 0, patch_frames_with_occluded = 0;  ///< after 1 s
+  std::size_t patch_frames_visible_over = 0, patch_frames_occluded_over = 0;  ///< beyond the goals
   double dcs_rotation_worst = 0.0;  ///< largest |DCS turn against the SCS| after 1 s [rad]
   static constexpr double kPatchPolarRad = 0.35;
 
@@ -480,6 +491,9 @@ ExperimentResult run_experiment(const sim::Scenario& scenario, const control::Ta
   result.dcs_rotation_worst_rad = host.dcs_rotation_worst;
   result.patch_occluded_worst_frame_rms_m = host.patch_occluded_worst;
   result.patch_frames_with_occluded = host.patch_frames_with_occluded;
+  result.patch_frames_with_visible = host.patch_frames_with_visible;
+  result.patch_frames_visible_over = host.patch_frames_visible_over;
+  result.patch_frames_occluded_over = host.patch_frames_occluded_over;
   if (options.demonstration != nullptr) {
     result.demonstration = hand.result(controller, task, centre, host.scs_radius_m,
                                        simulation.world());

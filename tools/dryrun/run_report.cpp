@@ -84,9 +84,12 @@ EvaluatedRun evaluate(const sim::Scenario& scenario, const TaskSpec& task,
   out << line;
   std::snprintf(line, sizeof line,
                 "  patch region (within 0.35 rad of the pole), worst frame after 1 s: visible RMS "
-                "%.2f mm, occluded RMS %.2f mm (%zu frames had occluded patch vertices)\n",
-                1e3 * r.patch_visible_worst_frame_rms_m, 1e3 * r.patch_occluded_worst_frame_rms_m,
-                r.patch_frames_with_occluded);
+                "%.2f mm (%zu of %zu frames above %.1f), occluded RMS %.2f mm (%zu of %zu above "
+                "%.1f)\n",
+                1e3 * r.patch_visible_worst_frame_rms_m, r.patch_frames_visible_over,
+                r.patch_frames_with_visible, 1e3 * kPatchVisibleGoalM,
+                1e3 * r.patch_occluded_worst_frame_rms_m, r.patch_frames_occluded_over,
+                r.patch_frames_with_occluded, 1e3 * kPatchOccludedGoalM);
   out << line;
   std::snprintf(line, sizeof line,
                 "  DCS orientation against the SCS (best-fit turn about the seed), worst frame "
@@ -133,6 +136,9 @@ EvaluatedRun evaluate(const sim::Scenario& scenario, const TaskSpec& task,
   host.set("patch_visible_worst_frame_rms_mm", 1e3 * r.patch_visible_worst_frame_rms_m);
   host.set("patch_occluded_worst_frame_rms_mm", 1e3 * r.patch_occluded_worst_frame_rms_m);
   host.set("patch_frames_with_occluded", r.patch_frames_with_occluded);
+  host.set("patch_frames_with_visible", r.patch_frames_with_visible);
+  host.set("patch_frames_visible_over_goal", r.patch_frames_visible_over);
+  host.set("patch_frames_occluded_over_goal", r.patch_frames_occluded_over);
   host.set("dcs_rotation_worst_deg", r.dcs_rotation_worst_rad * 180.0 / std::numbers::pi);
   host.set("modelled_latency_ms", 1e3 * options.host_latency_s);
   host.set("pipeline_time", timing_json(r.pipeline_time));

@@ -169,8 +169,10 @@ void write_samples_csv(const std::string& path, std::span<const eval::Sample> sa
 
 void write_frames_csv(const std::string& path, std::span<const FrameRecord> frames) {
   std::ofstream f = open_out(path);
-  f << "t_s,occlusion_fraction\n";
-  for (const FrameRecord& r : frames) f << n(r.t_s) << ',' << n(r.occlusion_fraction) << '\n';
+  f << "t_s,occlusion_fraction,patch_visible_rms_m,patch_occluded_rms_m\n";
+  for (const FrameRecord& r : frames)
+    f << n(r.t_s) << ',' << n(r.occlusion_fraction) << ',' << n(r.patch_visible_rms_m) << ','
+      << n(r.patch_occluded_rms_m) << '\n';
   close_checked(f, path);
 }
 

@@ -27,6 +27,10 @@ namespace imp::report {
 struct FrameRecord {
   double t_s = 0.0;
   double occlusion_fraction = 0.0;  ///< share of the object's pixels hidden by the robot, [0, 1]
+  /// The FEM tracker's radial RMS error [m] over the patch region's surface vertices it saw
+  /// (data term) and did not see that frame; NaN (empty in frames.csv) when there were none.
+  double patch_visible_rms_m = std::numeric_limits<double>::quiet_NaN();
+  double patch_occluded_rms_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 inline constexpr std::size_t kNoCondition = std::numeric_limits<std::size_t>::max();

@@ -49,6 +49,7 @@ RunReport circle_run() {
     r.samples.push_back(s);
   }
   for (int f = 0; f < 30; ++f) r.frames.push_back({f / 30.0, 0.1 + 0.01 * f});
+  r.frames[0].patch_visible_rms_m = 4e-4;  // and no occluded vertices: an empty field
   return r;
 }
 
@@ -70,6 +71,11 @@ TEST(Report, WritesSummaryCsvAndJson) {
   EXPECT_NE(csv.find("IMP_err_r_m"), std::string::npos);
   const std::string frames = slurp(dir + "/frames.csv");
   EXPECT_EQ(std::count(frames.begin(), frames.end(), '\n'), 31);
+  EXPECT_EQ(frames.rfind("t_s,occlusion_fraction,patch_visible_rms_m,patch_occluded_rms_m\n"
+                        "0,0.1,0.0004,\n0.03333333333,0.11,,\n",
+                        0),
+            0u)
+      << frames.substr(0, 120);
 
   const Json j = Json::parse(slurp(dir + "/results.json"));
   EXPECT_EQ(j.find("schema")->as_string(), "imp-results/1");

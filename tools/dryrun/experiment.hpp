@@ -32,8 +32,9 @@
 
 namespace imp::dryrun {
 
-/// The host issue's tracking goal, per frame after the first second: patch RMS against the true
-/// sphere at most this over the vertices the tracker saw, and over those it did not [m].
+/// The tracker's accuracy goal on simulated sequences, per frame after the first second: patch
+/// RMS against the true sphere at most this over the vertices the tracker saw, and over those it
+/// did not [m].
 inline constexpr double kPatchVisibleGoalM = 0.5e-3;
 inline constexpr double kPatchOccludedGoalM = 1.0e-3;
 
@@ -113,8 +114,8 @@ struct ExperimentResult {
   double patch_visible_worst_frame_rms_m = 0.0, patch_occluded_worst_frame_rms_m = 0.0;
   std::size_t patch_frames_with_occluded = 0;  ///< frames (after 1 s) with occluded patch vertices
   std::size_t patch_frames_with_visible = 0;   ///< frames (after 1 s) with visible patch vertices
-  /// Frames (after 1 s) whose patch RMS exceeds the tracking goal of the host issue: 0.5 mm over
-  /// the visible vertices, 1.0 mm over the occluded ones (kPatchVisibleGoalM, kPatchOccludedGoalM).
+  /// Frames (after 1 s) whose patch RMS exceeds the tracker's accuracy goal: 0.5 mm over the
+  /// visible vertices, 1.0 mm over the occluded ones (kPatchVisibleGoalM, kPatchOccludedGoalM).
   std::size_t patch_frames_visible_over = 0, patch_frames_occluded_over = 0;
   /// The DCS's turn about the seed against the SCS (host::dcs_rotation_rad; the simulated object
   /// does not turn, so any is the tracking's and the DEM's): the largest |angle| after 1 s.

@@ -30,6 +30,26 @@ double seconds_since(SteadyClock::time_point t0) {
   return std::chrono::duration<double>(SteadyClock::now() - t0).count();
 }
 
+/// The per-frame patch RMS of `frames` after the first second, folded into `result`: the worst
+/// frame and the frames beyond the tracker's accuracy goal, visible and occluded.
+void summarize_patch_frames(std::span<const report::FrameRecord> frames, ExperimentResult& result) {
+  for (const report::FrameRecord& f : frames) {
+    if (std::llround(f.t_s * 1e9) < 1'000'000'000) continue;  // t_s came from integer ns
+    if (!std::isnan(f.patch_visible_rms_m)) {
+      result.patch_visible_worst_frame_rms_m =
+          std::max(result.patch_visible_worst_frame_rms_m, f.patch_visible_rms_m);
+      ++result.patch_frames_with_visible;
+      if (f.patch_visible_rms_m > kPatchVisibleGoalM) ++result.patch_frames_visible_over;
+    }
+    if (!std::isnan(f.patch_occluded_rms_m)) {
+      result.patch_occluded_worst_frame_rms_m =
+          std::max(result.patch_occluded_worst_frame_rms_m, f.patch_occluded_rms_m);
+      ++result.patch_frames_with_occluded;
+      if (f.patch_occluded_rms_m > kPatchOccludedGoalM) ++result.patch_frames_occluded_over;
+    }
+  }
+}
+
 TimingSummary summarize(std::vector<double> v) {
   TimingSummary s;
   s.count = v.size();
@@ -139,18 +159,6 @@ class HostSide final : public sim::FrameSink {
                         : std::sqrt(patch_sq[seen] / static_cast<double>(patch_n[seen]));
       record.patch_occluded_rms_m = rms[0];
       record.patch_visible_rms_m = rms[1];
-      if (frame.capture_time_ns >= 1'000'000'000) {
-        if (patch_n[1] > 0) {
-          patch_visible_worst = std::max(patch_visible_worst, rms[1]);
-          ++patch_frames_with_visible;
-          if (rms[1] > kPatchVisibleGoalM) ++patch_frames_visible_over;
-        }
-        if (patch_n[0] > 0) {
-          patch_occluded_worst = std::max(patch_occluded_worst, rms[0]);
-          ++patch_frames_with_occluded;
-          if (rms[0] > kPatchOccludedGoalM) ++patch_frames_occluded_over;
-        }
-      }
     }
     frames.push_back(record);
     if (out.topology != nullptr) {
@@ -201,9 +209,6 @@ class HostSide final : public sim::FrameSink {
   std::size_t visible_count = 0;
   double scs_radius_m = -1.0;  ///< true R when the SCS was made (the first topology's frame)
   eval::StatsAccumulator dome_visible, dome_occluded;  ///< tracker radial errors [m]
-  double patch_visible_worst = 0.0, patch_occluded_worst = 0.0;  ///< worst frame RMS [m]
-  std::size_t patch_frames_with_visible = 0, patch_frames_with_occluded = 0;  ///< after 1 s
-  std::size_t patch_frames_visible_over = 0, patch_frames_occluded_over = 0;  ///< beyond the goals
   double dcs_rotation_worst = 0.0;  ///< largest |DCS turn against the SCS| after 1 s [rad]
   static constexpr double kPatchPolarRad = 0.35;
 
@@ -487,13 +492,8 @@ ExperimentResult run_experiment(const sim::Scenario& scenario, const control::Ta
       host.visible_count == 0 ? 0.0 : host.visible_sum / static_cast<double>(host.visible_count);
   result.tracking_error_visible_m = host.dome_visible.stats();
   result.tracking_error_occluded_m = host.dome_occluded.stats();
-  result.patch_visible_worst_frame_rms_m = host.patch_visible_worst;
   result.dcs_rotation_worst_rad = host.dcs_rotation_worst;
-  result.patch_occluded_worst_frame_rms_m = host.patch_occluded_worst;
-  result.patch_frames_with_occluded = host.patch_frames_with_occluded;
-  result.patch_frames_with_visible = host.patch_frames_with_visible;
-  result.patch_frames_visible_over = host.patch_frames_visible_over;
-  result.patch_frames_occluded_over = host.patch_frames_occluded_over;
+  summarize_patch_frames(result.frames, result);
   if (options.demonstration != nullptr) {
     result.demonstration = hand.result(controller, task, centre, host.scs_radius_m,
                                        simulation.world());

@@ -19,11 +19,10 @@
       <ReceiveBufferSize>4MiB</ReceiveBufferSize>
     </Sizing>
     <Discovery>
-      <!-- Announce each participant every second (Cyclone's default is 30 s, capped at 8 s by the
-           10 s lease). A participant with readers only, like imp host's camera reader, is kept
-           alive by these announcements alone: with 8 s, one announcement lost in a 2 s outage let
-           its lease run out and the peer stopped sending to it until the next one, 6 s after the
-           link was back (docs/protocol.md). -->
+      <!-- Announce each participant every second. With Cyclone's default (8 s apart in a trace
+           here, against a 10 s lease) one announcement lost in a 2 s outage let the lease of a
+           participant with readers only (imp host's camera reader) run out, and the peer sent it
+           nothing until the next one, 6 s after the link was back (docs/deployment.md). -->
       <SPDPInterval>1s</SPDPInterval>
       <ParticipantIndex>auto</ParticipantIndex>
       <MaxAutoParticipantIndex>50</MaxAutoParticipantIndex>

@@ -5,9 +5,9 @@ target_include_directories(imp_test_synthetic_balloon PUBLIC ${PROJECT_SOURCE_DI
 target_link_libraries(imp_test_synthetic_balloon PUBLIC imp_fem_tracker Eigen3::Eigen)
 imp_warnings(imp_test_synthetic_balloon)
 
-# The two accuracy runs over many frames are their own test, label accuracy: the sanitizer phase
+# The accuracy runs over many frames are their own test, label accuracy: the sanitizer phase
 # of tools/test leaves them out (they run the code the other cases run, 60 s of its time).
-set(_fem_accuracy "FemTracker.FollowsAnInflatingHemisphereUnderOcclusion:FemTracker.CurvatureCorrectionRemovesTheInwardBiasOfTheVisibleDome")
+set(_fem_accuracy "FemTracker.FollowsAnInflatingHemisphereUnderOcclusion:FemTracker.CurvatureCorrectionRemovesTheInwardBiasOfTheVisibleDome:FemTracker.TheDryRunsStiffnessStillFollowsANonUniformSqueeze")
 imp_test(fem_tracker_test SOURCES fem_tracker_test.cpp
   DEPS imp_fem_tracker imp_test_synthetic_balloon LABELS unit TIMEOUT 300 COST 30 OPTIMIZED
   ARGS --gtest_filter=-${_fem_accuracy})

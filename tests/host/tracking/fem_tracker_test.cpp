@@ -8,11 +8,14 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <limits>
 #include <random>
+#include <stdexcept>
 #include <string>
 
 #include "host/mesh/hemisphere_mesher.hpp"
+#include "shared/config/config.hpp"
 #include "synthetic_balloon.hpp"
 
 namespace imp::host {
@@ -96,7 +99,7 @@ SequenceStats run_sequence(const BalloonScene& scene, const FemTrackerConfig& cf
     double sum2 = 0.0;
     std::size_t nv = 0, nfree = 0, nocc = 0;
     for (std::size_t s = 0; s < surface.vertex_count(); ++s) {
-      err[s] = (out.positions_m[s] - scene.centre_m).norm() - f.radius_m;
+      err[s] = scene.radial_error(t, out.positions_m[s]);
     }
     for (std::size_t s = 0; s < surface.vertex_count(); ++s) {
       if (mesh.fixed[static_cast<std::size_t>(surface.vertex_nodes[s])] != 0) continue;
@@ -442,6 +445,56 @@ TEST(FemTrackerConfig, ReadsTomlAndReportsBadKeys) {
   EXPECT_THROW(FemTracker(balloon_mesh(), Eigen::Isometry3d::Identity(),
                           FemTrackerConfig{.time_step_s = 0.0}),
                std::invalid_argument);
+}
+
+/// The [tracker] table and the object mesh's edge length of the dry run's pipeline file
+/// (tools/dryrun/pipeline.toml), so that the case below follows the shipped settings.
+struct DryRunTracker {
+  FemTrackerConfig config;
+  double edge_m = 0.0;
+};
+DryRunTracker dry_run_tracker() {
+  const char* src = std::getenv("IMP_SOURCE_DIR");
+  const std::string file = std::string(src != nullptr ? src : ".") + "/tools/dryrun/pipeline.toml";
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error("cannot read " + file + " (set IMP_SOURCE_DIR)");
+  // Only two of the file's tables: the others belong to stages this test does not link.
+  std::string table, tracker, object;
+  for (std::string line; std::getline(in, line);) {
+    if (line.starts_with("[")) table = line;
+    else if (table == "[tracker]") tracker += line + "\n";
+    else if (table == "[object]") object += line + "\n";
+  }
+  DryRunTracker d;
+  config::load_string(tracker, file + " [tracker]", [&](config::Section& s) { bind(s, d.config); });
+  config::load_string(object, file + " [object]", [&](config::Section& s) {
+    s.number("edge_length", d.edge_m, {0.001, 0.1}, "m", "mesh edge");
+  });
+  return d;
+}
+
+// A deformation the growth prior cannot explain: on top of the breathing the dome is squeezed
+// into an ellipsoid (semi-axes R·(1 ± 4 %) along x and y at 0.5 Hz, ±4 mm at R = 10 cm). The
+// dry run's mesh is stiffer than the default, to average the depth noise over more vertices;
+// where the camera sees the surface it must still follow the squeeze. A mesh ten times stiffer
+// again fails the same bound, so the case tells a regulariser from one that imposes the prior's
+// shape. (Occluded vertices cannot follow a squeeze they have no data on, at any stiffness.)
+TEST(FemTracker, TheDryRunsStiffnessStillFollowsANonUniformSqueeze) {
+  BalloonScene scene;
+  scene.squeeze = 0.04;
+  const DryRunTracker d = dry_run_tracker();
+  FemTrackerConfig too_stiff = d.config;
+  too_stiff.young_modulus_pa *= 10.0;
+  const SequenceStats s = run_sequence(scene, d.config, 60, 15, true, 0.8, d.edge_m);
+  const SequenceStats t = run_sequence(scene, too_stiff, 60, 15, true, 0.8, d.edge_m);
+  std::printf("E = %.0f Pa (tools/dryrun/pipeline.toml), ", d.config.young_modulus_pa);
+  print("squeezed", s);
+  std::printf("E = %.0f Pa, ", too_stiff.young_modulus_pa);
+  print("squeezed", t);
+  EXPECT_LT(s.worst_visible_rms_m, 0.5e-3);
+  EXPECT_LT(s.worst_visible_max_m, 1.0e-3);
+  EXPECT_GT(t.worst_visible_rms_m, 0.5e-3) << "the squeeze no longer tells a too stiff mesh";
+  EXPECT_EQ(s.bad_status, 0u);
 }
 
 }  // namespace

@@ -10,15 +10,19 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-/// Ray o + s d (|d| = 1) against the upper hemisphere (z ≥ centre z) of radius r.
-double hit_hemisphere(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& c,
-                      double r) {
-  const Eigen::Vector3d oc = o - c;
-  const double b = oc.dot(d);
-  const double disc = b * b - (oc.squaredNorm() - r * r);
+/// Ray o + s d (|d| = 1) against the upper half (z ≥ centre z) of the ellipsoid centred at c
+/// with semi-axes `axes` along the base frame's axes (a hemisphere when they are equal).
+double hit_dome(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& c,
+                const Eigen::Vector3d& axes) {
+  // In coordinates scaled by the semi-axes the dome is the unit sphere: |o' + s d'|² = 1.
+  const Eigen::Vector3d os = (o - c).cwiseQuotient(axes);
+  const Eigen::Vector3d ds = d.cwiseQuotient(axes);
+  const double a = ds.squaredNorm();
+  const double b = os.dot(ds);
+  const double disc = b * b - a * (os.squaredNorm() - 1.0);
   if (disc < 0.0) return kInf;
   const double q = std::sqrt(disc);
-  for (double s : {-b - q, -b + q}) {
+  for (double s : {(-b - q) / a, (-b + q) / a}) {
     if (s > 0.0 && (o + s * d).z() >= c.z()) return s;
   }
   return kInf;
@@ -52,6 +56,21 @@ double BalloonScene::radius(double t_s) const {
   return mid - amp * std::cos(2.0 * std::numbers::pi * frequency_hz * t_s);
 }
 
+Eigen::Vector3d BalloonScene::semi_axes(double t_s) const {
+  const double r = radius(t_s);
+  const double e = squeeze * std::sin(2.0 * std::numbers::pi * frequency_hz * t_s);
+  return {r * (1.0 + e), r * (1.0 - e), r};
+}
+
+double BalloonScene::radial_error(double t_s, const Eigen::Vector3d& p) const {
+  const Eigen::Vector3d d = p - centre_m;
+  const double n = d.norm();
+  if (n == 0.0) return -radius(t_s);
+  // The surface point in direction u is ρ·u with Σ (ρ u_i / a_i)² = 1.
+  const double rho = 1.0 / (d / n).cwiseQuotient(semi_axes(t_s)).norm();
+  return n - rho;
+}
+
 CameraModel BalloonScene::camera() const {
   CameraModel cam;
   const Eigen::Vector3d target = centre_m + Eigen::Vector3d(0.0, 0.0, 0.04);
@@ -69,6 +88,7 @@ SyntheticFrame make_frame(const BalloonScene& scene, double t_s, bool with_depth
                           std::mt19937& rng) {
   SyntheticFrame f;
   f.radius_m = scene.radius(t_s);
+  const Eigen::Vector3d axes = scene.semi_axes(t_s);
   f.cloud.capture_time_ns = static_cast<std::int64_t>(std::llround(t_s * 1e9));
   const CameraModel cam = scene.camera();
   const PinholeIntrinsics& k = cam.intrinsics;
@@ -82,7 +102,7 @@ SyntheticFrame make_frame(const BalloonScene& scene, double t_s, bool with_depth
   // depth along the optical axis of the first hit, and whether the balloon is that hit
   const auto cast = [&](int u, int v, double& z, bool& balloon, bool& behind_occluder) {
     const Eigen::Vector3d d = ray(u, v);
-    const double sb = hit_hemisphere(o, d, scene.centre_m, f.radius_m);
+    const double sb = hit_dome(o, d, scene.centre_m, axes);
     const double so = scene.occluder ? hit_cylinder(o, d, scene.occluder_point_m,
                                                     scene.occluder_axis, scene.occluder_radius_m)
                                      : kInf;

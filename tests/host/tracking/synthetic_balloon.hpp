@@ -19,6 +19,9 @@ struct BalloonScene {
   double r_min_m = 0.10;
   double r_max_m = 0.11;
   double frequency_hz = 0.5;
+  /// A non-uniform deformation on top of the breathing: the dome becomes an ellipsoid with
+  /// semi-axes R·(1 + e), R·(1 − e), R along x, y, z, e = squeeze·sin(2π f t). 0: a sphere.
+  double squeeze = 0.0;
   /// Camera: at `eye`, looking at the centre + (0, 0, 0.04).
   Eigen::Vector3d eye_m{0.26, -0.42, 0.50};
   int stride_px = 3;              ///< cloud: one ray every stride pixels in u and v
@@ -33,13 +36,18 @@ struct BalloonScene {
   int contour_px = 3;             ///< weights ramp from 0.2 to 1 over this many cloud rows/cols
 
   [[nodiscard]] double radius(double t_s) const;
+  /// Semi-axes of the dome at t (all equal to radius(t) without squeeze).
+  [[nodiscard]] Eigen::Vector3d semi_axes(double t_s) const;
+  /// Signed distance of p from the dome's surface along the ray from the centre at t:
+  /// |p − c| minus the surface's distance from c in p's direction (> 0 outside).
+  [[nodiscard]] double radial_error(double t_s, const Eigen::Vector3d& p) const;
   [[nodiscard]] CameraModel camera() const;
 };
 
 struct SyntheticFrame {
   PointCloud cloud;
   std::vector<std::uint16_t> depth;  ///< full resolution, only when asked for
-  double radius_m = 0.0;
+  double radius_m = 0.0;           ///< R(t), the mean semi-axis
   double occluded_fraction = 0.0;  ///< of the balloon's rays that hit the occluder first
 };
 

@@ -464,9 +464,10 @@ int run(const Options& opt) {
   const control::RealtimeReport& rr = loop.report();
   std::printf(
       "real-time: SCHED_FIFO %s (priority %d), memory %s, stack prefaulted %lld bytes, "
-      "cpu %d%s%s\n",
+      "cpu %d, CPU latency request %s%s%s\n",
       rr.sched_fifo ? "on" : "off", rr.priority, rr.memory_locked ? "locked" : "not locked",
       static_cast<long long>(rr.stack_prefaulted_bytes), rr.cpu,
+      rr.cpu_latency_us < 0 ? "none" : (std::to_string(rr.cpu_latency_us) + " µs").c_str(),
       rr.notes.empty() ? "" : "; not obtained: ", rr.notes.c_str());
   std::fflush(stdout);
   player.start();

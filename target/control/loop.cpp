@@ -1,9 +1,11 @@
 #include "target/control/loop.hpp"
 
 #include <alloca.h>
+#include <fcntl.h>
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <chrono>
@@ -26,6 +28,11 @@ void bind(config::Section& s, RealtimeConfig& c) {
   s.boolean("enforce_prefault", c.enforce_prefault,
             "fail start-up when the stack cannot be prefaulted by that much");
   s.integer("cpu", c.cpu, {-1, 1023}, "pin the control thread to this CPU (-1: no pinning)");
+  s.integer("cpu_latency_us", c.cpu_latency_us, {-1, 1000000},
+            "while the loop runs, hold a PM QoS request (/dev/cpu_dma_latency) that keeps CPUs "
+            "out of idle states slower than this to leave [µs]; 0 for a real-time loop (-1: none)");
+  s.boolean("enforce_cpu_latency", c.enforce_cpu_latency,
+            "fail start-up when the CPU latency request cannot be made");
 }
 
 namespace {
@@ -53,11 +60,29 @@ std::size_t thread_stack_size() {
 std::string RealtimeLoop::start() {
   if (running()) return "control loop: already running";
   report_ = RealtimeReport{};
+  if (config_.cpu_latency_us >= 0 && cpu_latency_fd_ < 0) {
+    // The request lasts as long as the file stays open (Documentation/power/pm_qos_interface).
+    const int fd = ::open("/dev/cpu_dma_latency", O_WRONLY | O_CLOEXEC);
+    const auto value = static_cast<std::int32_t>(config_.cpu_latency_us);
+    if (fd >= 0 && ::write(fd, &value, sizeof value) == static_cast<ssize_t>(sizeof value)) {
+      cpu_latency_fd_ = fd;
+      report_.cpu_latency_us = config_.cpu_latency_us;
+    } else {
+      const std::string why = std::string("CPU latency request (/dev/cpu_dma_latency) failed: ") +
+                              std::strerror(errno) + " (needs root or write access to it)";
+      if (fd >= 0) ::close(fd);
+      if (config_.enforce_cpu_latency) return "control loop: " + why;
+      report_.notes += why + "; ";
+    }
+  }
   if (config_.lock_memory) {
     if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
       const std::string why = std::string("mlockall failed: ") + std::strerror(errno) +
                               " (needs CAP_IPC_LOCK or a large enough RLIMIT_MEMLOCK)";
-      if (config_.enforce_lock_memory) return "control loop: " + why;
+      if (config_.enforce_lock_memory) {
+        release_cpu_latency();
+        return "control loop: " + why;
+      }
       report_.notes += why + "; ";
     } else {
       report_.memory_locked = true;
@@ -71,14 +96,22 @@ std::string RealtimeLoop::start() {
     std::this_thread::sleep_for(std::chrono::microseconds(200));
   if (setup.load(std::memory_order_acquire) == 2) {
     thread_.join();
+    release_cpu_latency();
     return thread_error_;
   }
   return {};
 }
 
+void RealtimeLoop::release_cpu_latency() {
+  if (cpu_latency_fd_ < 0) return;
+  ::close(cpu_latency_fd_);  // drops the request
+  cpu_latency_fd_ = -1;
+}
+
 void RealtimeLoop::stop() {
   stop_.store(true, std::memory_order_release);
   if (thread_.joinable()) thread_.join();
+  release_cpu_latency();
 }
 
 void RealtimeLoop::run(std::atomic<int>* setup) {

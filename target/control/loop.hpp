@@ -7,6 +7,8 @@
 //              each with an `enforce` flag that makes start() fail with a clear message when the
 //              setting cannot be had (libfranka's RealtimeConfig::kEnforce). A tick that starts
 //              a whole period late skips the missed deadlines (counted) instead of bursting.
+//              Optionally it holds a CPU wake-up latency request (PM QoS, /dev/cpu_dma_latency)
+//              while it runs, so that idle CPUs do not sleep deeper than the loop can afford.
 #pragma once
 
 #include <atomic>
@@ -31,6 +33,11 @@ struct RealtimeConfig {
   std::int64_t prefault_stack_bytes = 256 * 1024;  ///< stack touched before the loop (0: none)
   bool enforce_prefault = false;  ///< fail if the stack cannot be prefaulted (size too big)
   std::int64_t cpu = -1;          ///< pin the control thread to this CPU (-1: no pinning)
+  /// Hold a PM QoS request for at most this CPU wake-up latency [µs] while the loop runs
+  /// (/dev/cpu_dma_latency, as cyclictest does by default): idle states slower to leave are not
+  /// entered. -1: no request.
+  std::int64_t cpu_latency_us = -1;
+  bool enforce_cpu_latency = false;  ///< fail start-up if the request cannot be made
 };
 
 void bind(config::Section& section, RealtimeConfig& config);
@@ -42,6 +49,7 @@ struct RealtimeReport {
   bool memory_locked = false;
   std::int64_t stack_prefaulted_bytes = 0;
   int cpu = -1;
+  std::int64_t cpu_latency_us = -1;  ///< the CPU latency request held (-1: none)
   std::string notes;  ///< settings requested but not obtained (not enforced), and why
 };
 
@@ -94,6 +102,7 @@ class RealtimeLoop {
 
  private:
   void run(std::atomic<int>* setup_state);
+  void release_cpu_latency();
 
   Controller& controller_;
   RealtimeConfig config_;
@@ -104,6 +113,7 @@ class RealtimeLoop {
   std::atomic<std::uint64_t> missed_{0};
   std::atomic<std::uint64_t> ticks_{0};
   std::string thread_error_;
+  int cpu_latency_fd_ = -1;  ///< the open /dev/cpu_dma_latency that holds the request
 };
 
 }  // namespace imp::control

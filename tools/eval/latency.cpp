@@ -18,6 +18,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "shared/rt/clock.hpp"
 #include "tools/eval/process.hpp"
 #include "tools/eval/target_loop_latency.hpp"
 #include "tools/report/report.hpp"
@@ -332,6 +333,9 @@ LatencyRun run_latency(const LatencyOptions& options) {
   if (options.cpu >= 0) argv.push_back("-a" + std::to_string(options.cpu));
   ChildProcess ct;
   std::string error;
+  LatencyOptions external = options;
+  external.window_start_ns = rt::monotonic_ns();
+  external.window_end_ns = external.window_start_ns + seconds * rt::kNsPerSecond;
   if (!ct.start(argv, ct_log, ct_log, error)) {
     run.cyclictest_problem = error;
   }
@@ -343,8 +347,9 @@ LatencyRun run_latency(const LatencyOptions& options) {
       run.loop = run_reference_loop(options);
       break;
     case LoopKind::kProcesses:
-      if (!options.external_loop) throw std::logic_error("kProcesses needs external_loop");
-      run.loop = options.external_loop(options);
+    case LoopKind::kSim:
+      if (!options.external_loop) throw std::logic_error("an imp-target loop needs external_loop");
+      run.loop = options.external_loop(external);
       break;
   }
   if (ct.pid() > 0) {
@@ -420,10 +425,13 @@ LatencyRun run_latency(const LatencyOptions& options) {
 std::string format_latency(const LatencyRun& run, const LatencyOptions& options) {
   std::string out;
   char b[512];
+  const std::string where =
+      options.cpu >= 0 ? "both on CPU " + std::to_string(options.cpu) : std::string("not pinned");
   std::snprintf(b, sizeof b,
-                "wake-up latency, %.0f s at %lld µs period, SCHED_FIFO priority %d, run at the "
-                "same time\n\n",
-                options.seconds, static_cast<long long>(options.period_us), options.priority);
+                "wake-up latency, %.0f s at %lld µs period, SCHED_FIFO priority %d, %s, run at "
+                "the same time\n\n",
+                options.seconds, static_cast<long long>(options.period_us), options.priority,
+                where.c_str());
   out += b;
   std::snprintf(b, sizeof b, "%-34s %9s %9s %9s %9s %9s\n", "[µs]", "p50", "p99", "p99.9", "max",
                 "samples");
@@ -490,6 +498,7 @@ Json latency_json(const LatencyRun& run, const LatencyOptions& options) {
   j.set("seconds", options.seconds);
   j.set("period_us", static_cast<double>(options.period_us));
   j.set("priority", options.priority);
+  j.set("cpu", options.cpu);
   j.set("loop_label", run.loop.label);
   j.set("loop_wake", stats_json(run.loop.wake));
   j.set("loop_compute", stats_json(run.loop.compute));

@@ -21,9 +21,10 @@
 namespace imp::eval {
 
 /// kProcesses: imp-target as its own process in the three-process run (imp sim, imp host,
-/// imp-target over DDS), measured from its telemetry; the caller supplies the runner
-/// (LatencyOptions::external_loop).
-enum class LoopKind { kTarget, kReference, kProcesses };
+/// imp-target over DDS), measured from its telemetry; kSim: imp-target as its own process with
+/// imp sim alone in another (its actuators on the CAN socket, no host: the controller waits for a
+/// patch). For both the caller supplies the runner (LatencyOptions::external_loop).
+enum class LoopKind { kTarget, kReference, kProcesses, kSim };
 
 struct LatencyOptions {
   LoopKind loop = LoopKind::kTarget;
@@ -36,8 +37,14 @@ struct LatencyOptions {
   std::string cyclictest = "cyclictest";
   std::string out_dir;              ///< histograms (CSV, PNG) and results.json; empty: none
   std::int64_t histogram_max_us = 20000;  ///< latencies above are counted as overflows
-  /// Runs the loop measured when loop == kProcesses (while cyclictest runs).
+  /// Runs the loop measured when loop == kProcesses or kSim (while cyclictest runs).
   std::function<struct LoopResult(const LatencyOptions&)> external_loop;
+  /// Set by run_latency for external_loop: cyclictest's run, [start, start + seconds] on
+  /// CLOCK_MONOTONIC [ns]. An external loop runs longer than that (its processes start after
+  /// cyclictest and stop after it) and counts only its ticks inside, so that both are measured
+  /// over the same time: with cyclictest gone the machine is another (docs/latency.md).
+  std::int64_t window_start_ns = 0;
+  std::int64_t window_end_ns = 0;
 };
 
 /// Percentiles of a latency distribution [µs].

@@ -89,6 +89,7 @@ LoopResult run_target_loop(const LatencyOptions& options, const std::string& urd
   rt_config.enforce_sched_fifo = true;
   rt_config.lock_memory = true;
   rt_config.cpu = options.cpu;
+  rt_config.cpu_latency_us = 0;  // as a deployment holds it (docs/deployment.md), and cyclictest
   control::RealtimeLoop loop(controller, rt_config);
   const std::string error = loop.start();
   if (!error.empty()) {

@@ -1,5 +1,7 @@
 // `imp latency`: wake-up latency of a 200 Hz SCHED_FIFO loop beside cyclictest at the same
 // period and priority in the same run (docs/latency.md).
+#include <unistd.h>
+
 #include <cstdint>
 #include <cstdio>
 #include <stdexcept>
@@ -31,13 +33,19 @@ constexpr const char* kHelp =
     "                     processes: imp-target as its own process in real-time mode in the\n"
     "                     three-process run (imp sim publishing camera frames over DDS and\n"
     "                     running the actuators, imp host --source dds --publish), measured\n"
-    "                     from its telemetry, with the end-to-end capture → use latency\n"
-    "  --scenario FILE    processes: the simulator's scenario (default tools/scenarios/default.toml)\n"
+    "                     from its telemetry, with the end-to-end capture → use latency;\n"
+    "                     sim: imp-target as its own process with imp sim alone in another\n"
+    "                     (its actuators on the CAN socket; no host, so no patch: the\n"
+    "                     controller waits for one, as the target loop does)\n"
+    "  --scenario FILE    processes, sim: the simulator's scenario (default\n"
+    "                     tools/scenarios/default.toml)\n"
     "  --pipeline FILE    processes: the host pipeline (default tools/dryrun/pipeline.toml)\n"
-    "  --imp-target PATH  processes: the controller binary (default: the build tree's)\n"
+    "  --imp-target PATH  processes, sim: the controller binary (default: the build tree's)\n"
     "  --work-us W        reference loop: stand-in compute per tick (default 20)\n"
     "  --urdf FILE        target loop: the arm model (default: target/robot/imp_arm5.urdf)\n"
-    "  --cpu C            pin both to CPU C (default: not pinned)\n"
+    "  --cpu C            pin both to CPU C, so that they share the same CPU's load, as a\n"
+    "                     board's control thread has its own core (default: the last CPU;\n"
+    "                     -1: neither pinned, each where the scheduler puts it)\n"
     "  --cyclictest PATH  the cyclictest binary (default: cyclictest in PATH)\n"
     "  --out DIR          write latency_histogram.csv/.png, the cyclictest histogram and\n"
     "                     results.json (keys: docs/latency.md) to DIR\n"
@@ -49,6 +57,7 @@ int run_latency(int argc, char** argv) {
   ProcessLoopFiles files;
   bool json = false;
   bool have_seconds = false;
+  bool have_cpu = false;
   ArgReader args(argc, argv, "imp latency");
   while (args.next()) {
     if (args.help()) {
@@ -70,8 +79,10 @@ int run_latency(int argc, char** argv) {
         o.loop = eval::LoopKind::kReference;
       } else if (kind == "processes") {
         o.loop = eval::LoopKind::kProcesses;
+      } else if (kind == "sim") {
+        o.loop = eval::LoopKind::kSim;
       } else {
-        args.fail("--loop: '" + kind + "' is not target, reference or processes");
+        args.fail("--loop: '" + kind + "' is not target, reference, processes or sim");
       }
     } else if (args.is("--scenario")) {
       files.scenario_file = args.value();
@@ -84,7 +95,8 @@ int run_latency(int argc, char** argv) {
     } else if (args.is("--work-us")) {
       o.work_us = args.integer(0, 1000000000);
     } else if (args.is("--cpu")) {
-      o.cpu = static_cast<int>(args.integer(0, 1000000000));
+      o.cpu = static_cast<int>(args.integer(-1, 1000000000));
+      have_cpu = true;
     } else if (args.is("--cyclictest")) {
       o.cyclictest = args.value();
     } else if (args.is("--out")) {
@@ -96,7 +108,14 @@ int run_latency(int argc, char** argv) {
     }
   }
   if (!have_seconds) throw std::invalid_argument("--seconds N is required (imp latency --help)");
-  if (o.loop == eval::LoopKind::kProcesses) {
+  const long cpus = ::sysconf(_SC_NPROCESSORS_ONLN);
+  if (!have_cpu) o.cpu = cpus > 0 ? static_cast<int>(cpus - 1) : -1;
+  if (cpus > 0 && o.cpu >= cpus) {
+    throw std::invalid_argument("--cpu " + std::to_string(o.cpu) + ": this machine has CPUs 0.." +
+                                std::to_string(cpus - 1));
+  }
+  if (o.loop == eval::LoopKind::kProcesses || o.loop == eval::LoopKind::kSim) {
+    files.with_host = o.loop == eval::LoopKind::kProcesses;
     if (files.scenario_file.empty()) files.scenario_file = source_file("tools/scenarios/default.toml");
     if (files.pipeline_file.empty()) files.pipeline_file = source_file("tools/dryrun/pipeline.toml");
     files.out_dir = o.out_dir.empty() ? "/tmp/imp-latency-processes" : o.out_dir + "/processes";

@@ -183,6 +183,7 @@ void ProcessChain::start(const ChainOptions& o) {
                         out + "/target.out", out + "/target.out", error)) {
     throw std::runtime_error("imp-target: " + error);
   }
+  if (!o.with_host) return;
   std::vector<std::string> host_argv;
   if (!o.host_netns.empty()) {
     // `ip netns exec` and `env` exec the command in turn: the child's pid stays imp host's.
@@ -210,7 +211,7 @@ void ProcessChain::wait(bool progress) {
     const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (t > limit_s) break;
     if (progress) {
-      std::fprintf(stderr, "\rimp: three processes %5.1f s (run %.0f s): sim %s, target %s, host %s ",
+      std::fprintf(stderr, "\rimp: processes %5.1f s (run %.0f s): sim %s, target %s, host %s ",
                    t, seconds, sim.running() ? "running" : "done",
                    controller.running() ? "running" : "done", host.running() ? "running" : "done");
       std::fflush(stderr);
@@ -336,7 +337,7 @@ eval::LoopResult run_processes_loop(const eval::LatencyOptions& o, const Process
   char rt[512];
   std::snprintf(rt, sizeof rt,
                 "[realtime]\nsched_fifo = true\nenforce_sched_fifo = true\npriority = %d\n"
-                "lock_memory = true\ncpu = %d\n",
+                "lock_memory = true\ncpu = %d\ncpu_latency_us = 0\n",
                 o.priority, o.cpu);
   ChainOptions co;
   co.scenario_file = files.scenario_file;
@@ -345,8 +346,10 @@ eval::LoopResult run_processes_loop(const eval::LatencyOptions& o, const Process
   co.seconds = o.seconds;
   co.imp_target = files.imp_target;
   co.target_toml = rt;
+  co.with_host = files.with_host;
   if (o.period_us != 5000) {
-    throw std::invalid_argument("--loop processes runs imp-target at its 200 Hz (--period-us 5000)");
+    throw std::invalid_argument(std::string("--loop ") + (files.with_host ? "processes" : "sim") +
+                                " runs imp-target at its 200 Hz (--period-us 5000)");
   }
   ProcessChain chain;
   chain.start(co);
@@ -362,10 +365,17 @@ eval::LoopResult run_processes_loop(const eval::LatencyOptions& o, const Process
   std::getline(in, line);
   std::vector<std::int64_t> wake, compute, capture;
   unsigned long long last_sequence = 0;
+  std::size_t outside = 0;  // ticks before or after cyclictest's run
+  const bool windowed = o.window_end_ns > o.window_start_ns;
   eval::LoopResult r;
   while (std::getline(in, line)) {
     const std::vector<std::string> f = split_csv(line);
     if (f.size() != 27) continue;
+    const long long t = std::strtoll(f[0].c_str(), nullptr, 10);
+    if (windowed && (t < o.window_start_ns || t > o.window_end_ns)) {
+      ++outside;
+      continue;
+    }
     const long long age = std::strtoll(f[22].c_str(), nullptr, 10);
     const unsigned long long seq = std::strtoull(f[24].c_str(), nullptr, 10);
     const long long w = std::strtoll(f[25].c_str(), nullptr, 10);
@@ -378,11 +388,24 @@ eval::LoopResult run_processes_loop(const eval::LatencyOptions& o, const Process
     if (seq != 0 && seq != last_sequence && age >= 0) capture.push_back(age);
     last_sequence = seq;
   }
+  r.wake = eval::stats_from_samples_ns(std::move(wake), o.histogram_max_us);
+  r.compute = eval::stats_from_samples_ns(std::move(compute), o.histogram_max_us);
+  r.notes = lines_with(eval::read_file(chain.out + "/target.out"), "real-time:");
+  if (!r.notes.empty() && r.notes.back() == '\n') r.notes.pop_back();
+  if (windowed) {
+    r.notes += (r.notes.empty() ? "" : "; ") + std::to_string(outside) +
+               " ticks outside cyclictest's run (imp-target starts after it and stops after it) "
+               "not counted";
+  }
+  if (!files.with_host) {
+    r.label = "imp-target as its own process (SCHED_FIFO, mlockall) beside imp sim in another "
+              "(actuators on the CAN socket, camera frames published, no host: WAIT_TOPOLOGY); "
+              "outputs in " + chain.out;
+    return r;
+  }
   r.label = "imp-target as its own process (SCHED_FIFO, mlockall) in the three-process run: "
             "imp sim publishing camera frames, imp host --source dds --publish; outputs in " +
             chain.out;
-  r.wake = eval::stats_from_samples_ns(std::move(wake), o.histogram_max_us);
-  r.compute = eval::stats_from_samples_ns(std::move(compute), o.histogram_max_us);
   r.capture_to_use = eval::stats_from_samples_ns(std::move(capture), o.histogram_max_us);
   const std::string sim_out = eval::read_file(chain.out + "/sim.out");
   const std::string host_out = eval::read_file(chain.out + "/host.out");
@@ -398,8 +421,6 @@ eval::LoopResult run_processes_loop(const eval::LatencyOptions& o, const Process
                   total_median, total_p99);
   }
   r.chain = lines_with(sim_out, "capture -> published") + age + total;
-  r.notes = lines_with(eval::read_file(chain.out + "/target.out"), "real-time:");
-  if (!r.notes.empty() && r.notes.back() == '\n') r.notes.pop_back();
   return r;
 }
 

@@ -3,9 +3,12 @@
 #include "target/control/controller.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <thread>
 #include <vector>
@@ -644,6 +647,50 @@ TEST(ControllerConfigFile, BadValuesAreReportedByKey) {
   ControllerConfig bad;
   bad.safety.workspace_min_m[0] = 1.0;
   EXPECT_THROW(ControllerHarness h(bad), std::invalid_argument);
+}
+
+// The loop holds a CPU wake-up latency request (PM QoS) while it runs and drops it when it stops.
+// Where /dev/cpu_dma_latency cannot be written (not root), the failure is reported, not fatal.
+std::int32_t cpu_latency_target_us() {
+  std::int32_t v = -1;
+  if (FILE* f = std::fopen("/dev/cpu_dma_latency", "rb")) {
+    if (std::fread(&v, sizeof v, 1, f) != 1) v = -1;
+    std::fclose(f);
+  }
+  return v;
+}
+
+TEST(RealtimeLoop, HoldsTheCpuLatencyRequestOnlyWhileItRuns) {
+  IMP_SKIP_UNLESS_THREADS_START();
+  ControllerHarness h;
+  RealtimeConfig rc;
+  rc.cpu_latency_us = 7;  // a value no other process is likely to be asking for
+  const std::int32_t before = cpu_latency_target_us();
+  {
+    RealtimeLoop loop(*h.controller, rc);
+    ASSERT_EQ(loop.start(), "");
+    if (loop.report().cpu_latency_us < 0) {
+      EXPECT_FALSE(::geteuid() == 0 && ::access("/dev/cpu_dma_latency", W_OK) == 0)
+          << "root with a writable /dev/cpu_dma_latency, yet: " << loop.report().notes;
+      EXPECT_NE(loop.report().notes.find("/dev/cpu_dma_latency"), std::string::npos)
+          << loop.report().notes;
+      GTEST_SKIP() << "cannot request a CPU latency here: " << loop.report().notes;
+    }
+    EXPECT_EQ(loop.report().cpu_latency_us, 7);
+    if (before >= 0) {
+      EXPECT_LE(cpu_latency_target_us(), 7);  // the smallest request wins
+    }
+    loop.stop();
+  }
+  if (before >= 0) {
+    EXPECT_EQ(cpu_latency_target_us(), before) << "the request outlived the loop";
+  }
+  RealtimeConfig enforced;
+  enforced.cpu_latency_us = 7;
+  enforced.enforce_cpu_latency = true;
+  RealtimeLoop again(*h.controller, enforced);
+  EXPECT_EQ(again.start(), "");
+  again.stop();
 }
 
 }  // namespace

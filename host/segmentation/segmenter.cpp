@@ -201,7 +201,7 @@ struct Segmenter::Impl {
   // Returns false (models unchanged) when the result has too few object or background samples.
   bool learn_models(const SegmentationConfig& c);
   // Keeps the largest component (and those ≥ fraction of it) of `mask`; returns the area.
-  std::size_t keep_components(double fraction);
+  std::size_t keep_components(double fraction, const cv::Mat& depth, double unit_m);
   void update_depth_gate(const SegmentationConfig& c, const RgbdFrame& frame);
   [[nodiscard]] bool depth_ok(std::uint16_t counts, double unit_m) const {
     if (counts == 0) return true;  // no measurement: no evidence either way
@@ -223,6 +223,11 @@ struct Segmenter::Impl {
   cv::Mat coarse_colour, roi_features;
   cv::Mat coarse_bgr, coarse_depth, trimap, bgd_model, fgd_model;
   cv::Mat prev_coarse, sure_fg, search, coarse_fg, coarse_unsure, coarse_any;
+  /// Coarse pixels the trimap would have let the cut label but whose (sampled) depth failed the
+  /// gate: mostly the robot, but a coarse pixel on the robot's edge samples one of its 16 pixels,
+  /// and the object's sliver beside the arm hides under it. The refinement re-decides them at
+  /// full resolution with each pixel's own depth.
+  cv::Mat depth_vetoed;
   cv::Mat up, unsure_up, dilated, eroded, score, smoothed, labels, stats, centroids;
   cv::Mat mask;  // full resolution, CV_8U 0/255: this frame's result, next frame's seed
   ColourModel fg_colour, bg_colour;
@@ -235,6 +240,8 @@ bool Segmenter::Impl::build_trimap(const SegmentationConfig& c, const CameraMode
   const int cw = coarse_bgr.cols;
   const int ch = coarse_bgr.rows;
   trimap.create(ch, cw, CV_8UC1);
+  depth_vetoed.create(ch, cw, CV_8UC1);
+  depth_vetoed.setTo(0);
   if (from_prior) {
     const SegmentationPrior& p = c.prior;
     trimap.setTo(cv::GC_BGD);
@@ -274,10 +281,16 @@ bool Segmenter::Impl::build_trimap(const SegmentationConfig& c, const CameraMode
       cv::dilate(prev_coarse, reacquire, reacquire_kernel);
       for (int y = 0; y < ch; ++y) {
         auto* t = trimap.ptr<std::uint8_t>(y);
+        auto* vetoed = depth_vetoed.ptr<std::uint8_t>(y);
         const auto* r = reacquire.ptr<std::uint8_t>(y);
         const auto* d = coarse_depth.ptr<std::uint16_t>(y);
         for (int x = 0; x < cw; ++x) {
-          if (r[x] && d[x] != 0 && depth_ok(d[x], cam.depth_unit_m)) t[x] = cv::GC_PR_BGD;
+          if (!r[x]) continue;
+          if (d[x] != 0 && depth_ok(d[x], cam.depth_unit_m)) {
+            t[x] = cv::GC_PR_BGD;
+          } else {
+            vetoed[x] = 255;
+          }
         }
       }
     }
@@ -286,9 +299,12 @@ bool Segmenter::Impl::build_trimap(const SegmentationConfig& c, const CameraMode
     trimap.setTo(cv::GC_FGD, sure_fg);
     for (int y = 0; y < ch; ++y) {
       auto* t = trimap.ptr<std::uint8_t>(y);
+      auto* vetoed = depth_vetoed.ptr<std::uint8_t>(y);
       const auto* d = coarse_depth.ptr<std::uint16_t>(y);
       for (int x = 0; x < cw; ++x) {
-        if (!depth_ok(d[x], cam.depth_unit_m)) t[x] = cv::GC_BGD;
+        if (depth_ok(d[x], cam.depth_unit_m)) continue;
+        if (t[x] != cv::GC_BGD) vetoed[x] = 255;
+        t[x] = cv::GC_BGD;
       }
     }
   }
@@ -334,8 +350,9 @@ void Segmenter::Impl::refine(const SegmentationConfig& c, const RgbdFrame& frame
   mask.setTo(0);
   // The coarse graph cut decides the interior; a band of ±refine_band_px around its (upsampled)
   // contour is re-decided pixel by pixel at full resolution, and so is every pixel the cut was
-  // free to give to the object but gave to the background (GC_PR_BGD): thin parts of the object
-  // (a crescent between the arm and the rim) are mixed pixels at the coarse level and lost there.
+  // free to give to the object but gave to the background (GC_PR_BGD), or that the depth gate
+  // took from it (depth_vetoed): thin parts of the object (a crescent between the arm and the
+  // rim) are mixed pixels at the coarse level and lost there.
   if (cv::countNonZero(coarse_fg) == 0) return;
   cv::compare(trimap, cv::GC_BGD, coarse_any, cv::CMP_NE);
   const cv::Rect coarse_box = cv::boundingRect(coarse_any);
@@ -353,6 +370,7 @@ void Segmenter::Impl::refine(const SegmentationConfig& c, const RgbdFrame& frame
 
   cv::resize(coarse_fg, up, cv::Size(width, height), 0.0, 0.0, cv::INTER_LINEAR);
   cv::compare(trimap, cv::GC_PR_BGD, coarse_unsure, cv::CMP_EQ);
+  cv::bitwise_or(coarse_unsure, depth_vetoed, coarse_unsure);
   cv::resize(coarse_unsure, unsure_up, cv::Size(width, height), 0.0, 0.0, cv::INTER_NEAREST);
   const cv::Mat unsure_roi = unsure_up(roi);
   const cv::Mat up_roi = up(roi);
@@ -446,7 +464,8 @@ bool Segmenter::Impl::learn_models(const SegmentationConfig& c) {
   return true;
 }
 
-std::size_t Segmenter::Impl::keep_components(double fraction) {
+std::size_t Segmenter::Impl::keep_components(double fraction, const cv::Mat& depth,
+                                             double unit_m) {
   const cv::Rect box = cv::boundingRect(mask);
   if (box.area() == 0) return 0;
   cv::Mat roi = mask(box);
@@ -455,13 +474,36 @@ std::size_t Segmenter::Impl::keep_components(double fraction) {
   for (int i = 1; i < n; ++i)
     largest = std::max(largest, stats.at<int>(i, cv::CC_STAT_AREA));
   const double keep_from = std::max(1.0, fraction * largest);
-  std::size_t area = 0;
   keep.assign(static_cast<std::size_t>(n), 0);
   for (int i = 1; i < n; ++i) {
-    const int a = stats.at<int>(i, cv::CC_STAT_AREA);
-    if (a >= keep_from) {
-      keep[static_cast<std::size_t>(i)] = 1;
-      area += static_cast<std::size_t>(a);
+    if (stats.at<int>(i, cv::CC_STAT_AREA) >= keep_from) keep[static_cast<std::size_t>(i)] = 1;
+  }
+  // A small piece that borders something nearer than the object (the arm in front of it) is the
+  // object seen past the arm's edge, not a stray speckle: kept too.
+  for (int y = 0; y < roi.rows; ++y) {
+    const auto* l = labels.ptr<int>(y);
+    for (int x = 0; x < roi.cols; ++x) {
+      const auto i = static_cast<std::size_t>(l[x]);
+      if (i == 0 || keep[i]) continue;
+      for (int dy = -1; dy <= 1 && !keep[i]; ++dy) {
+        const int yy = box.y + y + dy;
+        if (yy < 0 || yy >= depth.rows) continue;
+        const auto* d = depth.ptr<std::uint16_t>(yy);
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int xx = box.x + x + dx;
+          if (xx < 0 || xx >= depth.cols || d[xx] == 0) continue;
+          if (d[xx] * unit_m < gate_near_m) {
+            keep[i] = 1;
+            break;
+          }
+        }
+      }
+    }
+  }
+  std::size_t area = 0;
+  for (int i = 1; i < n; ++i) {
+    if (keep[static_cast<std::size_t>(i)]) {
+      area += static_cast<std::size_t>(stats.at<int>(i, cv::CC_STAT_AREA));
     }
   }
   for (int y = 0; y < roi.rows; ++y) {
@@ -625,7 +667,7 @@ SegmentationResult Segmenter::segment(const RgbdFrame& frame, Mask& out) {
     } else {
       m.refine(c, frame, bgr, depth);
     }
-    area = m.keep_components(c.keep_component_fraction);
+    area = m.keep_components(c.keep_component_fraction, depth, frame.camera.depth_unit_m);
     if (area < static_cast<std::size_t>(c.min_area_px)) {
       area = 0;
       break;

@@ -116,7 +116,6 @@ int run_latency(int argc, char** argv) {
                                 std::to_string(cpus - 1));
   }
   if (o.loop == eval::LoopKind::kProcesses || o.loop == eval::LoopKind::kSim) {
-    files.with_host = o.loop == eval::LoopKind::kProcesses;
     if (files.scenario_file.empty()) files.scenario_file = source_file("tools/scenarios/default.toml");
     if (files.pipeline_file.empty()) files.pipeline_file = source_file("tools/dryrun/pipeline.toml");
     files.out_dir = o.out_dir.empty() ? "/tmp/imp-latency-processes" : o.out_dir + "/processes";

@@ -334,6 +334,7 @@ int run_dry_run_processes(const ProcessesRun& run) {
 namespace imp::cli {
 
 eval::LoopResult run_processes_loop(const eval::LatencyOptions& o, const ProcessLoopFiles& files) {
+  const bool with_host = o.loop != eval::LoopKind::kSim;
   char rt[512];
   std::snprintf(rt, sizeof rt,
                 "[realtime]\nsched_fifo = true\nenforce_sched_fifo = true\npriority = %d\n"
@@ -346,9 +347,9 @@ eval::LoopResult run_processes_loop(const eval::LatencyOptions& o, const Process
   co.seconds = o.seconds;
   co.imp_target = files.imp_target;
   co.target_toml = rt;
-  co.with_host = files.with_host;
+  co.with_host = with_host;
   if (o.period_us != 5000) {
-    throw std::invalid_argument(std::string("--loop ") + (files.with_host ? "processes" : "sim") +
+    throw std::invalid_argument(std::string("--loop ") + (with_host ? "processes" : "sim") +
                                 " runs imp-target at its 200 Hz (--period-us 5000)");
   }
   ProcessChain chain;
@@ -397,7 +398,7 @@ eval::LoopResult run_processes_loop(const eval::LatencyOptions& o, const Process
                " ticks outside cyclictest's run (imp-target starts after it and stops after it) "
                "not counted";
   }
-  if (!files.with_host) {
+  if (!with_host) {
     r.label = "imp-target as its own process (SCHED_FIFO, mlockall) beside imp sim in another "
               "(actuators on the CAN socket, camera frames published, no host: WAIT_TOPOLOGY); "
               "outputs in " + chain.out;

@@ -68,12 +68,11 @@ int run_dry_run_processes(const ProcessesRun& run);
 
 struct ProcessLoopFiles {
   std::string scenario_file, pipeline_file, out_dir, imp_target;
-  bool with_host = true;  ///< false: `--loop sim`, imp sim and imp-target only
 };
 /// `imp latency --loop processes`: the three-process run with imp-target in real-time mode
 /// ([realtime] sched_fifo, enforced, at options.priority, mlockall, options.cpu) for
 /// options.seconds; wake-up and compute times of every tick and the capture → first-use age of
-/// every snapshot, from the target's telemetry CSV. With files.with_host false (`--loop sim`)
+/// every snapshot, from the target's telemetry CSV. With options.loop == kSim (`--loop sim`)
 /// the same without imp host: no snapshots, so no capture → use.
 [[nodiscard]] eval::LoopResult run_processes_loop(const eval::LatencyOptions& options,
                                                   const ProcessLoopFiles& files);

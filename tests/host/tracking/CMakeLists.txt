@@ -9,7 +9,8 @@ imp_warnings(imp_test_synthetic_balloon)
 # of tools/test leaves them out (they run the code the other cases run, 60 s of its time).
 set(_fem_accuracy "FemTracker.FollowsAnInflatingHemisphereUnderOcclusion:FemTracker.CurvatureCorrectionRemovesTheInwardBiasOfTheVisibleDome:FemTracker.TheDryRunsStiffnessStillFollowsANonUniformSqueeze")
 imp_test(fem_tracker_test SOURCES fem_tracker_test.cpp
-  DEPS imp_fem_tracker imp_test_synthetic_balloon LABELS unit TIMEOUT 300 COST 30 OPTIMIZED
+  DEPS imp_fem_tracker imp_host_pipeline imp_test_synthetic_balloon LABELS unit TIMEOUT 300 COST 30
+  OPTIMIZED
   ARGS --gtest_filter=-${_fem_accuracy})
 imp_test(fem_tracker_accuracy_test EXECUTABLE fem_tracker_test LABELS unit accuracy TIMEOUT 300
   COST 30 ARGS --gtest_filter=${_fem_accuracy})

@@ -8,14 +8,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
 #include <limits>
 #include <random>
-#include <stdexcept>
 #include <string>
 
 #include "host/mesh/hemisphere_mesher.hpp"
-#include "shared/config/config.hpp"
+#include "host/pipeline/pipeline_config.hpp"
 #include "synthetic_balloon.hpp"
 
 namespace imp::host {
@@ -447,30 +445,12 @@ TEST(FemTrackerConfig, ReadsTomlAndReportsBadKeys) {
                std::invalid_argument);
 }
 
-/// The [tracker] table and the object mesh's edge length of the dry run's pipeline file
-/// (tools/dryrun/pipeline.toml), so that the case below follows the shipped settings.
-struct DryRunTracker {
-  FemTrackerConfig config;
-  double edge_m = 0.0;
-};
-DryRunTracker dry_run_tracker() {
+/// The dry run's pipeline file (tools/dryrun/pipeline.toml), so that the case below follows the
+/// shipped [tracker] and [object] settings.
+host::PipelineConfig dry_run_pipeline() {
   const char* src = std::getenv("IMP_SOURCE_DIR");
-  const std::string file = std::string(src != nullptr ? src : ".") + "/tools/dryrun/pipeline.toml";
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error("cannot read " + file + " (set IMP_SOURCE_DIR)");
-  // Only two of the file's tables: the others belong to stages this test does not link.
-  std::string table, tracker, object;
-  for (std::string line; std::getline(in, line);) {
-    if (line.starts_with("[")) table = line;
-    else if (table == "[tracker]") tracker += line + "\n";
-    else if (table == "[object]") object += line + "\n";
-  }
-  DryRunTracker d;
-  config::load_string(tracker, file + " [tracker]", [&](config::Section& s) { bind(s, d.config); });
-  config::load_string(object, file + " [object]", [&](config::Section& s) {
-    s.number("edge_length", d.edge_m, {0.001, 0.1}, "m", "mesh edge");
-  });
-  return d;
+  return load_pipeline_config(std::string(src != nullptr ? src : ".") +
+                              "/tools/dryrun/pipeline.toml");
 }
 
 // A deformation the growth prior cannot explain: on top of the breathing the dome is squeezed
@@ -482,12 +462,13 @@ DryRunTracker dry_run_tracker() {
 TEST(FemTracker, TheDryRunsStiffnessStillFollowsANonUniformSqueeze) {
   BalloonScene scene;
   scene.squeeze = 0.04;
-  const DryRunTracker d = dry_run_tracker();
-  FemTrackerConfig too_stiff = d.config;
+  const PipelineConfig d = dry_run_pipeline();
+  FemTrackerConfig too_stiff = d.tracker;
   too_stiff.young_modulus_pa *= 10.0;
-  const SequenceStats s = run_sequence(scene, d.config, 60, 15, true, 0.8, d.edge_m);
-  const SequenceStats t = run_sequence(scene, too_stiff, 60, 15, true, 0.8, d.edge_m);
-  std::printf("E = %.0f Pa (tools/dryrun/pipeline.toml), ", d.config.young_modulus_pa);
+  const double edge_m = d.object.edge_length_m;
+  const SequenceStats s = run_sequence(scene, d.tracker, 60, 15, true, 0.8, edge_m);
+  const SequenceStats t = run_sequence(scene, too_stiff, 60, 15, true, 0.8, edge_m);
+  std::printf("E = %.0f Pa (tools/dryrun/pipeline.toml), ", d.tracker.young_modulus_pa);
   print("squeezed", s);
   std::printf("E = %.0f Pa, ", too_stiff.young_modulus_pa);
   print("squeezed", t);

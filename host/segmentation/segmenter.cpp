@@ -208,6 +208,10 @@ struct Segmenter::Impl {
     const double z = counts * unit_m;
     return z >= gate_near_m && z <= gate_far_m;
   }
+  /// A measured depth in front of the object's gate (the arm between camera and object).
+  [[nodiscard]] bool nearer_than_object(std::uint16_t counts, double unit_m) const {
+    return counts != 0 && counts * unit_m < gate_near_m;
+  }
 
   cv::Mat fg_kernel, search_kernel, reacquire_kernel, band_kernel;
   cv::Mat reacquire, learn;
@@ -285,8 +289,8 @@ bool Segmenter::Impl::build_trimap(const SegmentationConfig& c, const CameraMode
         const auto* r = reacquire.ptr<std::uint8_t>(y);
         const auto* d = coarse_depth.ptr<std::uint16_t>(y);
         for (int x = 0; x < cw; ++x) {
-          if (!r[x]) continue;
-          if (d[x] != 0 && depth_ok(d[x], cam.depth_unit_m)) {
+          if (!r[x] || d[x] == 0) continue;  // without a depth, no reason to look again
+          if (depth_ok(d[x], cam.depth_unit_m)) {
             t[x] = cv::GC_PR_BGD;
           } else {
             vetoed[x] = 255;
@@ -491,8 +495,8 @@ std::size_t Segmenter::Impl::keep_components(double fraction, const cv::Mat& dep
         const auto* d = depth.ptr<std::uint16_t>(yy);
         for (int dx = -1; dx <= 1; ++dx) {
           const int xx = box.x + x + dx;
-          if (xx < 0 || xx >= depth.cols || d[xx] == 0) continue;
-          if (d[xx] * unit_m < gate_near_m) {
+          if (xx < 0 || xx >= depth.cols) continue;
+          if (nearer_than_object(d[xx], unit_m)) {
             keep[i] = 1;
             break;
           }

@@ -17,6 +17,8 @@ namespace {
 
 constexpr int kComponents = 5;        // cv::grabCut's GMMs have 5 components
 constexpr float kSureScore = 4.0F;    // score given outside the band: a confident pixel
+constexpr int kArmReachPx = 4;        // a small piece this close to the arm is kept (spans the
+                                      // rims without depth of both the arm and the object)
 constexpr double kMaxLogRatio = 4.0;  // clamp of the colour log-likelihood ratio (symmetric,
                                       // so that smoothing is a vote, not led by one side)
 
@@ -83,19 +85,25 @@ void require(bool ok, const std::string& field, const std::string& what) {
   if (!ok) throw std::invalid_argument("SegmentationConfig." + field + ": " + what);
 }
 
-// The image GrabCut and the refinement see. kChroma: CIE Lab with the lightness replaced by a
-// constant, so that shading (the balloon's rim is darker than its lit side) does not separate the
-// object from itself; the Gaussian models are then flat along that axis for both sides alike.
-void to_features(const cv::Mat& bgr, cv::Mat& out, SegmentationConfig::ColourSpace space) {
-  if (space == SegmentationConfig::ColourSpace::kBgr) {
+// The image GrabCut and the refinement see. kChroma: CIE Lab with the lightness scaled by
+// `lightness_weight` about mid-grey, so that shading (the balloon's rim is darker than its lit
+// side) barely separates the object from itself, while a shaded rim still differs from a
+// brighter background of the same hue.
+void to_features(const cv::Mat& bgr, cv::Mat& out, const SegmentationConfig& c) {
+  if (c.colour_space == SegmentationConfig::ColourSpace::kBgr) {
     bgr.copyTo(out);
     return;
   }
   cv::cvtColor(bgr, out, cv::COLOR_BGR2Lab);
+  std::array<std::uint8_t, 256> lightness{};
+  for (int v = 0; v < 256; ++v) {
+    lightness[static_cast<std::size_t>(v)] =
+        static_cast<std::uint8_t>(std::lround(128.0 + c.lightness_weight * (v - 128.0)));
+  }
   for (int y = 0; y < out.rows; ++y) {
     auto* p = out.ptr<std::uint8_t>(y);
     for (int x = 0; x < out.cols; ++x)
-      p[3 * x] = 128;
+      p[3 * x] = lightness[p[3 * x]];
   }
 }
 
@@ -146,7 +154,10 @@ void bind(config::Section& s, SegmentationConfig& c) {
       kSpaces{{{SegmentationConfig::ColourSpace::kChroma, "chroma"},
                {SegmentationConfig::ColourSpace::kBgr, "bgr"}}};
   s.enumeration("colour_space", c.colour_space, kSpaces,
-                "what the colour models see: chroma (CIE Lab a, b: insensitive to shading) or bgr");
+                "what the colour models see: chroma (CIE Lab, lightness scaled by "
+                "lightness_weight: insensitive to shading) or bgr");
+  s.number("lightness_weight", c.lightness_weight, {0.0, 1.0}, "",
+           "chroma: the Lab lightness is scaled by this (0: a, b only; 1: full Lab)");
   s.integer_as("downsample", c.downsample, {1, 16}, "coarse level = full resolution / downsample");
   s.integer_as("initial_iterations", c.initial_iterations, {1, 50},
                "coarse GrabCut iterations when initialising from the prior");
@@ -167,6 +178,9 @@ void bind(config::Section& s, SegmentationConfig& c) {
            "half-width of the full-resolution refinement band around the coarse contour");
   s.number("refine_smoothing_px", c.refine_smoothing_px, {0.0, 8.0}, "px",
            "sigma of the Gaussian smoothing the band's scores (0: none)");
+  s.number("refine_colour_sigma", c.refine_colour_sigma, {0.0, 255.0}, "",
+           "edge-aware smoothing: a neighbour's vote weighs exp(-|feature difference|^2 / "
+           "2 sigma^2), in 8-bit counts (0: plain Gaussian)");
   s.number("keep_component_fraction", c.keep_component_fraction, {0.0, 1.0}, "",
            "keep connected components at least this fraction of the largest (1: only it)");
   s.number("min_colour_agreement", c.min_colour_agreement, {0.0, 1.0}, "",
@@ -188,7 +202,9 @@ struct Segmenter::Impl {
         reacquire_kernel(disc(c.reacquire_margin_px / c.downsample)),
         band_kernel(cv::getStructuringElement(
             cv::MORPH_RECT, cv::Size(2 * static_cast<int>(std::lround(c.refine_band_px)) + 1,
-                                     2 * static_cast<int>(std::lround(c.refine_band_px)) + 1))) {}
+                                     2 * static_cast<int>(std::lround(c.refine_band_px)) + 1))) {
+    build_smoothing_weights(c);
+  }
 
   // Builds the coarse trimap; returns false when it lacks object or background samples.
   bool build_trimap(const SegmentationConfig& c, const CameraModel& cam, bool from_prior);
@@ -203,6 +219,22 @@ struct Segmenter::Impl {
   // Keeps the largest component (and those ≥ fraction of it) of `mask`; returns the area.
   std::size_t keep_components(double fraction, const cv::Mat& depth, double unit_m);
   void update_depth_gate(const SegmentationConfig& c, const RgbdFrame& frame);
+  // The refinement's smoothing kernel: spatial weights exp(−|Δp|²/2σ²) over a square of
+  // radius ⌈2σ⌉, and the colour weight of each squared feature difference (empty: none).
+  void build_smoothing_weights(const SegmentationConfig& c);
+  // out (r.size(), CV_8U): 255 where a pixel of `r` lies within kArmReachPx of a depth nearer
+  // than the object's gate (the arm in front of the object, and the ring without depth that a
+  // depth camera leaves along its silhouette).
+  void mark_near_arm(const cv::Mat& depth, const cv::Rect& r, double unit_m, cv::Mat& out) const {
+    out.create(r.size(), CV_8UC1);
+    for (int y = 0; y < r.height; ++y) {
+      const auto* d = depth.ptr<std::uint16_t>(r.y + y) + r.x;
+      auto* a = out.ptr<std::uint8_t>(y);
+      for (int x = 0; x < r.width; ++x)
+        a[x] = nearer_than_object(d[x], unit_m) ? 255 : 0;
+    }
+    cv::dilate(out, out, arm_kernel);
+  }
   [[nodiscard]] bool depth_ok(std::uint16_t counts, double unit_m) const {
     if (counts == 0) return true;  // no measurement: no evidence either way
     const double z = counts * unit_m;
@@ -214,6 +246,7 @@ struct Segmenter::Impl {
   }
 
   cv::Mat fg_kernel, search_kernel, reacquire_kernel, band_kernel;
+  cv::Mat arm_kernel = disc(kArmReachPx);
   cv::Mat reacquire, learn;
   bool tracking = false;
   int width = 0;
@@ -228,15 +261,18 @@ struct Segmenter::Impl {
   cv::Mat coarse_bgr, coarse_depth, trimap, bgd_model, fgd_model;
   cv::Mat prev_coarse, sure_fg, search, coarse_fg, coarse_unsure, coarse_any;
   /// Coarse pixels the trimap would have let the cut label but whose (sampled) depth failed the
-  /// gate: mostly the robot, but a coarse pixel on the robot's edge samples one of its 16 pixels,
-  /// and the object's sliver beside the arm hides under it. The refinement re-decides them at
-  /// full resolution with each pixel's own depth.
+  /// gate or was missing: mostly the robot, but a coarse pixel on the robot's edge samples one
+  /// of its downsample² pixels, and the object's sliver beside the arm hides under it. The
+  /// refinement re-decides them at full resolution with each pixel's own depth.
   cv::Mat depth_vetoed;
-  cv::Mat up, unsure_up, dilated, eroded, score, smoothed, labels, stats, centroids;
+  cv::Mat up, unsure_up, dilated, eroded, score, decide, labels, stats, centroids, near_arm;
   cv::Mat mask;  // full resolution, CV_8U 0/255: this frame's result, next frame's seed
   ColourModel fg_colour, bg_colour;
   std::vector<std::uint16_t> depth_samples;
   std::vector<std::uint8_t> keep;  // per component label: kept?
+  int smoothing_radius = 0;
+  std::vector<float> spatial_weight;  // (2·radius + 1)², row-major
+  std::vector<float> colour_weight;   // by squared feature difference; beyond its end: 0
 };
 
 bool Segmenter::Impl::build_trimap(const SegmentationConfig& c, const CameraModel& cam,
@@ -289,8 +325,12 @@ bool Segmenter::Impl::build_trimap(const SegmentationConfig& c, const CameraMode
         const auto* r = reacquire.ptr<std::uint8_t>(y);
         const auto* d = coarse_depth.ptr<std::uint16_t>(y);
         for (int x = 0; x < cw; ++x) {
-          if (!r[x] || d[x] == 0) continue;  // without a depth, no reason to look again
-          if (depth_ok(d[x], cam.depth_unit_m)) {
+          if (!r[x]) continue;
+          // A measured depth inside the gate: probable object. Outside it, or none (the rim
+          // beside the arm is mostly without depth, seen at grazing incidence): the coarse
+          // pixel's one sample speaks for downsample² pixels, so the refinement re-decides it
+          // pixel by pixel.
+          if (d[x] != 0 && depth_ok(d[x], cam.depth_unit_m)) {
             t[x] = cv::GC_PR_BGD;
           } else {
             vetoed[x] = 255;
@@ -382,7 +422,8 @@ void Segmenter::Impl::refine(const SegmentationConfig& c, const RgbdFrame& frame
   cv::dilate(up_roi, dilated, band_kernel);
   cv::erode(up_roi, eroded, band_kernel);
   score.create(roi.size(), CV_32FC1);
-  to_features(bgr(roi), roi_features, c.colour_space);
+  decide.create(roi.size(), CV_8UC1);
+  to_features(bgr(roi), roi_features, c);
   const double unit = frame.camera.depth_unit_m;
   for (int y = 0; y < roi.height; ++y) {
     const auto* px = roi_features.ptr<std::uint8_t>(y);
@@ -392,9 +433,11 @@ void Segmenter::Impl::refine(const SegmentationConfig& c, const RgbdFrame& frame
     const auto* near = dilated.ptr<std::uint8_t>(y);
     const auto* unsure = unsure_roi.ptr<std::uint8_t>(y);
     auto* s = score.ptr<float>(y);
+    auto* dec = decide.ptr<std::uint8_t>(y);
     for (int x = 0; x < roi.width; ++x) {
       const bool in_band = (near[x] && !in[x]) || (unsure[x] && !object[x]);
-      if (!in_band || !depth_ok(d[x], unit)) {
+      dec[x] = in_band && depth_ok(d[x], unit);
+      if (!dec[x]) {
         s[x] = object[x] && depth_ok(d[x], unit) ? kSureScore : -kSureScore;
       } else {
         const Eigen::Vector3d colour(px[3 * x], px[3 * x + 1], px[3 * x + 2]);
@@ -404,21 +447,72 @@ void Segmenter::Impl::refine(const SegmentationConfig& c, const RgbdFrame& frame
       }
     }
   }
-  if (c.refine_smoothing_px > 0.0) {
-    cv::GaussianBlur(score, smoothed, cv::Size(0, 0), c.refine_smoothing_px);
-  } else {
-    score.copyTo(smoothed);
-  }
-  // The depth gate vetoes again after smoothing, so no gated pixel is smoothed back in.
+  // Each pixel the band re-decides votes with its neighbours' scores, weighted by distance and
+  // by feature difference (a joint bilateral filter guided by the colour): a neighbour across a
+  // colour edge has little say, so a corner of the object's outline is not rounded off and a
+  // 1–2 px sliver of its rim beside the arm is not averaged away. Only the vote's sign matters,
+  // so the weights need no normalisation. A gated pixel stays background whatever its
+  // neighbours say; every other pixel keeps its own (sure) score.
+  const int r = smoothing_radius;
+  const int side = 2 * r + 1;
+  const auto n_colour = static_cast<int>(colour_weight.size());
   cv::Mat mask_roi = mask(roi);
   for (int y = 0; y < roi.height; ++y) {
-    const auto* d = depth.ptr<std::uint16_t>(roi.y + y) + roi.x;
-    const auto* sm = smoothed.ptr<float>(y);
+    const auto* dec = decide.ptr<std::uint8_t>(y);
+    const auto* own = score.ptr<float>(y);
+    const auto* f0 = roi_features.ptr<std::uint8_t>(y);
     auto* out = mask_roi.ptr<std::uint8_t>(y);
     for (int x = 0; x < roi.width; ++x) {
-      out[x] = (sm[x] > 0.0F && depth_ok(d[x], unit)) ? Mask::kObject : Mask::kBackground;
+      float vote = own[x];
+      if (dec[x] && r > 0) {
+        vote = 0.0F;
+        const std::uint8_t* c0 = f0 + 3 * x;
+        for (int yy = std::max(0, y - r); yy <= std::min(roi.height - 1, y + r); ++yy) {
+          const auto* s1 = score.ptr<float>(yy);
+          const auto* f1 = roi_features.ptr<std::uint8_t>(yy);
+          const float* ws = spatial_weight.data() + (yy - y + r) * side + r;
+          for (int xx = std::max(0, x - r); xx <= std::min(roi.width - 1, x + r); ++xx) {
+            float w = ws[xx - x];
+            if (n_colour > 0) {
+              const std::uint8_t* c1 = f1 + 3 * xx;
+              const int d0 = c1[0] - c0[0];
+              const int d1 = c1[1] - c0[1];
+              const int d2 = c1[2] - c0[2];
+              const int dc = d0 * d0 + d1 * d1 + d2 * d2;
+              if (dc >= n_colour) continue;
+              w *= colour_weight[static_cast<std::size_t>(dc)];
+            }
+            vote += w * s1[xx];
+          }
+        }
+      }
+      out[x] = vote > 0.0F ? Mask::kObject : Mask::kBackground;
     }
   }
+}
+
+void Segmenter::Impl::build_smoothing_weights(const SegmentationConfig& c) {
+  const double sigma = c.refine_smoothing_px;
+  smoothing_radius = sigma > 0.0 ? static_cast<int>(std::ceil(2.0 * sigma)) : 0;
+  const int side = 2 * smoothing_radius + 1;
+  spatial_weight.assign(static_cast<std::size_t>(side * side), 1.0F);
+  for (int dy = -smoothing_radius; dy <= smoothing_radius; ++dy) {
+    for (int dx = -smoothing_radius; dx <= smoothing_radius; ++dx) {
+      spatial_weight[static_cast<std::size_t>((dy + smoothing_radius) * side + dx +
+                                              smoothing_radius)] =
+          static_cast<float>(std::exp(-(dx * dx + dy * dy) / (2.0 * sigma * sigma)));
+    }
+  }
+  colour_weight.clear();
+  if (c.refine_colour_sigma <= 0.0) return;
+  // Weights below 1e-3 are dropped: squared differences from 2σ²·ln(1000) on weigh nothing.
+  constexpr int kMaxSquaredDifference = 3 * 255 * 255;
+  const double two_sigma2 = 2.0 * c.refine_colour_sigma * c.refine_colour_sigma;
+  const int n = static_cast<int>(
+      std::min<double>(kMaxSquaredDifference + 1, std::ceil(two_sigma2 * std::log(1000.0))));
+  colour_weight.resize(static_cast<std::size_t>(n));
+  for (int d = 0; d < n; ++d)
+    colour_weight[static_cast<std::size_t>(d)] = static_cast<float>(std::exp(-d / two_sigma2));
 }
 
 double Segmenter::Impl::colour_agreement() {
@@ -482,25 +576,21 @@ std::size_t Segmenter::Impl::keep_components(double fraction, const cv::Mat& dep
   for (int i = 1; i < n; ++i) {
     if (stats.at<int>(i, cv::CC_STAT_AREA) >= keep_from) keep[static_cast<std::size_t>(i)] = 1;
   }
-  // A small piece that borders something nearer than the object (the arm in front of it) is the
-  // object seen past the arm's edge, not a stray speckle: kept too.
-  for (int y = 0; y < roi.rows; ++y) {
-    const auto* l = labels.ptr<int>(y);
-    for (int x = 0; x < roi.cols; ++x) {
-      const auto i = static_cast<std::size_t>(l[x]);
-      if (i == 0 || keep[i]) continue;
-      for (int dy = -1; dy <= 1 && !keep[i]; ++dy) {
-        const int yy = box.y + y + dy;
-        if (yy < 0 || yy >= depth.rows) continue;
-        const auto* d = depth.ptr<std::uint16_t>(yy);
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int xx = box.x + x + dx;
-          if (xx < 0 || xx >= depth.cols) continue;
-          if (nearer_than_object(d[xx], unit_m)) {
-            keep[i] = 1;
-            break;
-          }
-        }
+  // A small piece that comes within kArmReachPx of something nearer than the object (the arm in
+  // front of it) is the object seen past the arm's edge, not a stray speckle: kept too. The reach
+  // spans the ring without depth that a depth camera leaves along the arm's silhouette.
+  if (std::find(keep.begin() + 1, keep.end(), 0) != keep.end()) {
+    const cv::Rect grown =
+        cv::Rect(box.x - kArmReachPx, box.y - kArmReachPx, box.width + 2 * kArmReachPx,
+                 box.height + 2 * kArmReachPx) &
+        cv::Rect(0, 0, depth.cols, depth.rows);
+    mark_near_arm(depth, grown, unit_m, near_arm);
+    for (int y = 0; y < roi.rows; ++y) {
+      const auto* l = labels.ptr<int>(y);
+      const auto* a = near_arm.ptr<std::uint8_t>(box.y - grown.y + y) + (box.x - grown.x);
+      for (int x = 0; x < roi.cols; ++x) {
+        const auto i = static_cast<std::size_t>(l[x]);
+        if (a[x] && i != 0) keep[i] = 1;
       }
     }
   }
@@ -563,6 +653,9 @@ Segmenter::Segmenter(const SegmentationConfig& config) : config_(config) {
   require(c.depth_quantile >= 0.0 && c.depth_quantile < 0.5, "depth_quantile", "expected [0, 0.5)");
   require(c.refine_band_px >= 1.0, "refine_band_px", "must be >= 1");
   require(c.refine_smoothing_px >= 0.0, "refine_smoothing_px", "must be >= 0");
+  require(c.refine_colour_sigma >= 0.0, "refine_colour_sigma", "must be >= 0");
+  require(c.lightness_weight >= 0.0 && c.lightness_weight <= 1.0, "lightness_weight",
+          "expected [0, 1]");
   require(c.keep_component_fraction >= 0.0 && c.keep_component_fraction <= 1.0,
           "keep_component_fraction", "expected [0, 1]");
   require(c.min_area_px >= 1, "min_area_px", "must be >= 1");
@@ -621,7 +714,7 @@ SegmentationResult Segmenter::segment(const RgbdFrame& frame, Mask& out) {
   m.sx = static_cast<double>(w) / coarse.width;
   m.sy = static_cast<double>(h) / coarse.height;
   cv::resize(bgr, m.coarse_colour, coarse, 0.0, 0.0, cv::INTER_AREA);
-  to_features(m.coarse_colour, m.coarse_bgr, c.colour_space);
+  to_features(m.coarse_colour, m.coarse_bgr, c);
   cv::resize(depth, m.coarse_depth, coarse, 0.0, 0.0, cv::INTER_NEAREST);
 
   SegmentationResult result;

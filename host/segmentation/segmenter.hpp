@@ -2,21 +2,22 @@
 // al., SIGGRAPH 2004 — the paper's ref. [79], Sec. V-A) made fast enough for 640×480 at camera
 // rate on one CPU core by working coarse-to-fine and seeding each frame from the last:
 //
-//   1. Coarse: cv::grabCut on the image downsampled by `downsample` (¼ by default), in chroma
-//      (CIE Lab a, b: shading does not split the object) unless configured otherwise. Its trimap
-//      comes from the previous frame's mask: eroded = sure foreground, the mask = probable
-//      foreground, a band around it = probable background, beyond = background. Depth-gated
-//      pixels up to `reacquire_margin_px` away stay probable, so parts the arm had cut off come
-//      back. Depth also acts: pixels much nearer than the object (the robot in front of it) or
-//      much farther (what is behind it) are background. The cut uses the colour models (two
-//      5-component GMMs) learnt from the previous frame's result, frozen
+//   1. Coarse: cv::grabCut on the image downsampled by `downsample` (¼ by default), in CIE Lab
+//      with the lightness scaled down (shading does not split the object) unless configured
+//      otherwise. Its trimap comes from the previous frame's mask: eroded = sure foreground,
+//      the mask = probable foreground, a band around it = probable background, beyond =
+//      background. Depth-gated pixels up to `reacquire_margin_px` away stay probable, so parts
+//      the arm had cut off come back. Depth also acts: pixels much nearer than the object (the
+//      robot in front of it) or much farther (what is behind it) are background. The cut uses
+//      the colour models (two 5-component GMMs) learnt from the previous frame's result, frozen
 //      (GC_EVAL_FREEZE_MODEL). The models are then re-learnt from this frame's result.
 //   2. Fine: the upsampled coarse contour is refined at full resolution inside a narrow band
 //      (±`refine_band_px`), together with the pixels the coarse cut left as probable background.
 //      Each pixel's score is the log-likelihood ratio of the colour models plus the depth gate,
-//      smoothed by a small Gaussian and thresholded at 0.
-//   3. The largest connected component is kept (and any other at least
-//      `keep_component_fraction` of it: the arm can cut the visible object in two).
+//      smoothed edge-aware (a joint bilateral filter guided by the colour) and thresholded at 0.
+//   3. The largest connected component is kept, any other at least `keep_component_fraction`
+//      of it (the arm can cut the visible object in two), and any piece next to the arm (the
+//      rim seen past the arm's edge).
 //   First frame (and after a loss): initialised from a configured prior, with no human in the
 //   loop. A box in the robot base frame gives the first mask directly (what lies in it at a valid
 //   depth). An image region is split by GrabCut from scratch. Either is plus a depth range.
@@ -53,10 +54,13 @@ struct SegmentationPrior {
 };
 
 struct SegmentationConfig {
-  /// What the colour models see: kChroma = the a, b channels of CIE Lab (lightness dropped, so
-  /// shading does not split the object), kBgr = the raw colour.
+  /// What the colour models see: kChroma = CIE Lab with the lightness scaled down by
+  /// `lightness_weight` (so shading does not split the object), kBgr = the raw colour.
   enum class ColourSpace { kChroma, kBgr };
   ColourSpace colour_space = ColourSpace::kChroma;
+  /// kChroma: the Lab lightness is scaled by this. 0 drops it (a, b only), 1 keeps full Lab. A
+  /// little of it tells the object's shaded rim from a background of the same hue.
+  double lightness_weight = 0.25;
   int downsample = 4;          ///< coarse level = full resolution / downsample
   int initial_iterations = 5;  ///< coarse GrabCut iterations when initialising from the prior
   double sure_foreground_margin_px = 12.0;  ///< previous mask eroded by this is sure object
@@ -70,6 +74,10 @@ struct SegmentationConfig {
   double depth_quantile = 0.01;      ///< the object's near/far depth: these quantiles of its depths
   double refine_band_px = 6.0;       ///< half-width of the full-resolution refinement band
   double refine_smoothing_px = 1.0;  ///< σ of the Gaussian smoothing the band's scores (0: none)
+  /// The smoothing is edge-aware (a joint bilateral filter): a neighbour's vote is weighted by
+  /// exp(−|Δf|²/2σ²), Δf its feature difference [8-bit counts], so it does not round the
+  /// object's corners off or average a thin sliver away across a colour edge. 0: plain Gaussian.
+  double refine_colour_sigma = 8.0;
   double keep_component_fraction = 0.002;  ///< keep components ≥ this × the largest (1: largest)
   /// A cut whose object pixels agree with the object's colour model (log-likelihood ratio > 0)
   /// less often than this counts as lost: the sure-object seed is a hard constraint, so without

@@ -10,9 +10,10 @@
 //
 // `imp bench` pairs BM_Segment (the coarse-to-fine Segmenter) with BM_Segment_Baseline (the
 // full-resolution cv::grabCut) and prints ratio = Segmenter / grabCut per frame (goal, DESIGN.md
-// §9: ≤ 0.1, and ≥ 30 frames/s on one core: counter fps_cpu). Both play the same first
-// kTimedFrames playback steps per repetition (a fixed iteration count on both keeps their names
-// paired: ".../iterations:10"; ten frames keep grabCut's share of `imp bench` under a minute).
+// §9: ≤ 0.1, and ≥ 30 frames/s on one core: counter fps_cpu). Each repetition plays the next
+// kTimedFrames playback steps, the same ones for both (a fixed iteration count on both keeps
+// their names paired: ".../iterations:10"; ten frames keep grabCut's share of `imp bench` under
+// a minute). `--benchmark_repetitions=6` covers the whole 58-step forwards-backwards playback.
 #include <algorithm>
 #include <cstdio>
 #include <ctime>
@@ -53,6 +54,7 @@ std::size_t ping_pong(std::size_t s) {
 struct Summary {
   std::vector<double> ms;
   std::vector<double> iou;
+  std::vector<double> wrong;     ///< pixels labelled otherwise than the truth, per frame
   std::vector<std::size_t> step;  ///< playback step of each sample
 };
 Summary g_ours;
@@ -63,6 +65,9 @@ double median(std::vector<double> v) {
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
   return v[v.size() / 2];
 }
+double maximum(const std::vector<double>& v) {
+  return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
+}
 double minimum(const std::vector<double>& v) {
   return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end());
 }
@@ -71,6 +76,21 @@ double mean(const std::vector<double>& v) {
   for (double x : v)
     s += x;
   return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+}
+
+// Each run (repetition) plays on from where the previous one stopped, so N repetitions cover
+// N × kTimedFrames different playback steps.
+std::size_t next_step(const Summary& sum) {
+  return sum.step.empty() ? 1 : sum.step.back() + 1;
+}
+
+// IoU rounds to 1.0000 within a few pixels of a 40 000-pixel object: the count is the exact
+// comparison.
+double wrong_pixels(const Mask& result, const Mask& truth) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < truth.data.size(); ++i)
+    n += (result.data[i] != 0) != (truth.data[i] != 0);
+  return static_cast<double>(n);
 }
 
 // This run's samples [first, end): median thread CPU per frame, frames/s on one core, mean IoU.
@@ -95,9 +115,9 @@ void BM_Segment(benchmark::State& state) {
   const auto& f = frames();
   Segmenter seg(config());
   Mask out;
-  (void)seg.segment(f[0].frame, out);  // initialise from the prior (not timed)
   const std::size_t first = g_ours.ms.size();
-  std::size_t step = 1;
+  std::size_t step = next_step(g_ours);
+  (void)seg.segment(f[ping_pong(step - 1)].frame, out);  // initialise from the prior (not timed)
   for (auto _ : state) {
     const std::size_t k = ping_pong(step++);
     const double t0 = thread_cpu_ms();
@@ -106,6 +126,7 @@ void BM_Segment(benchmark::State& state) {
     benchmark::DoNotOptimize(r);
     g_ours.ms.push_back(t1 - t0);
     g_ours.iou.push_back(intersection_over_union(out, f[k].object));
+    g_ours.wrong.push_back(wrong_pixels(out, f[k].object));
     g_ours.step.push_back(step - 1);
   }
   report_run(state, g_ours, first);
@@ -123,7 +144,7 @@ void BM_Segment_Baseline(benchmark::State& state) {
   Mask out;
   out.reshape(w, h);
   const std::size_t first = g_grabcut.ms.size();
-  std::size_t step = 1;
+  std::size_t step = next_step(g_grabcut);
   for (auto _ : state) {
     const std::size_t k = ping_pong(step);
     const std::size_t k_prev = ping_pong(step - 1);
@@ -149,6 +170,7 @@ void BM_Segment_Baseline(benchmark::State& state) {
     }
     g_grabcut.ms.push_back(t1 - t0);
     g_grabcut.iou.push_back(intersection_over_union(out, f[k].object));
+    g_grabcut.wrong.push_back(wrong_pixels(out, f[k].object));
     g_grabcut.step.push_back(step - 1);
   }
   report_run(state, g_grabcut, first);
@@ -182,16 +204,24 @@ int main(int argc, char** argv) {
         mean(g_grabcut.iou));
   }
   if (!g_ours.ms.empty() && !g_grabcut.ms.empty()) {
-    // The Segmenter's IoU over the same playback steps as cv::grabCut's (its first pass).
-    std::vector<double> same;
+    // The Segmenter's IoU and errors over the same playback steps as cv::grabCut's (its first
+    // pass).
+    std::vector<double> same_iou;
+    std::vector<double> same_wrong;
     for (std::size_t i = 0; i < g_ours.iou.size(); ++i) {
-      if (g_ours.step[i] <= g_grabcut.step.back()) same.push_back(g_ours.iou[i]);
+      if (g_ours.step[i] <= g_grabcut.step.back()) {
+        same_iou.push_back(g_ours.iou[i]);
+        same_wrong.push_back(g_ours.wrong[i]);
+      }
     }
-    same.resize(std::min(same.size(), g_grabcut.iou.size()));
+    same_iou.resize(std::min(same_iou.size(), g_grabcut.iou.size()));
+    same_wrong.resize(same_iou.size());
     std::fprintf(stderr,
-        "on the same %zu frames: Segmenter IoU min %.4f mean %.4f, cv::grabCut IoU min "
-        "%.4f mean %.4f\n",
-        same.size(), minimum(same), mean(same), minimum(g_grabcut.iou), mean(g_grabcut.iou));
+        "on the same %zu frames: Segmenter IoU min %.5f mean %.5f, wrong pixels/frame mean %.1f "
+        "max %.0f; cv::grabCut IoU min %.5f mean %.5f, wrong pixels/frame mean %.1f max %.0f\n",
+        same_iou.size(), minimum(same_iou), mean(same_iou), mean(same_wrong), maximum(same_wrong),
+        minimum(g_grabcut.iou), mean(g_grabcut.iou), mean(g_grabcut.wrong),
+        maximum(g_grabcut.wrong));
   }
   if (ours > 0.0 && theirs > 0.0) {
     std::fprintf(stderr, "speed-up (median full-resolution grabCut / median Segmenter): %.1fx\n",

@@ -23,6 +23,28 @@ std::size_t overlap(const Mask& a, const Mask& b) {
   return n;
 }
 
+// Pixels of `truth` within `reach` px (Chebyshev) of a pixel of `near` that `result` misses.
+std::size_t missed_near(const Mask& result, const Mask& truth, const Mask& near, int reach) {
+  std::size_t n = 0;
+  for (int v = 0; v < truth.height; ++v) {
+    for (int u = 0; u < truth.width; ++u) {
+      const std::size_t i = truth.index(u, v);
+      if (truth.data[i] == 0 || result.data[i] != 0) continue;
+      bool close = false;
+      for (int dv = -reach; dv <= reach && !close; ++dv) {
+        for (int du = -reach; du <= reach && !close; ++du) {
+          const int uu = u + du;
+          const int vv = v + dv;
+          if (uu < 0 || vv < 0 || uu >= truth.width || vv >= truth.height) continue;
+          close = near.data[near.index(uu, vv)] != 0;
+        }
+      }
+      n += close;
+    }
+  }
+  return n;
+}
+
 std::string thrown_message(const std::function<void()>& f) {
   try {
     f();
@@ -48,13 +70,24 @@ TEST(SegmentationConfig, InconsistentValuesNameTheField) {
   c.keep_component_fraction = 1.5;
   EXPECT_NE(thrown_message([&] { Segmenter s(c); }).find("keep_component_fraction"),
             std::string::npos);
+  c = SegmentationConfig{};
+  c.lightness_weight = 1.5;
+  EXPECT_NE(thrown_message([&] { Segmenter s(c); }).find("lightness_weight"), std::string::npos);
+  c = SegmentationConfig{};
+  c.refine_colour_sigma = -1.0;
+  EXPECT_NE(thrown_message([&] { Segmenter s(c); }).find("refine_colour_sigma"),
+            std::string::npos);
 }
 
 TEST(SegmentationConfig, ReadsTomlAndReportsBadKeys) {
   SegmentationConfig c;
-  config::load_string("downsample = 2\n[prior]\nkind = \"base_box\"\ndepth_range_m = [0.3, 1.5]\n",
-                      "seg.toml", [&](config::Section& s) { bind(s, c); });
+  config::load_string(
+      "downsample = 2\nlightness_weight = 0.5\nrefine_colour_sigma = 0\n"
+      "[prior]\nkind = \"base_box\"\ndepth_range_m = [0.3, 1.5]\n",
+      "seg.toml", [&](config::Section& s) { bind(s, c); });
   EXPECT_EQ(c.downsample, 2);
+  EXPECT_DOUBLE_EQ(c.lightness_weight, 0.5);
+  EXPECT_DOUBLE_EQ(c.refine_colour_sigma, 0.0);
   EXPECT_EQ(c.prior.kind, SegmentationPrior::Kind::kBaseBox);
   EXPECT_DOUBLE_EQ(c.prior.depth_range_m[1], 1.5);
 
@@ -160,18 +193,25 @@ TEST(Segmenter, InitialisesFromAnImageRegionWithTheArmInFront) {
 }
 
 // A breathing balloon with the arm sweeping across it, hiding 30 % or more: every frame's mask
-// against the ray-cast truth, and the robot never labelled object.
+// against the ray-cast truth, and the robot never labelled object. Where the arm crosses the
+// balloon's outline, a 1–2 px sliver of the rim shows past its edge, mostly without depth and
+// sometimes cut off from the rest of the balloon (frame 9 here): the mask keeps it.
 TEST(Segmenter, TracksABreathingBalloonBehindTheArmWithIouAbove097) {
   const auto frames = test::breathing_sequence(20, 7);
   Segmenter seg(box_prior_config());
   Mask out;
   double worst = 1.0;
   double max_occluded = 0.0;
+  std::size_t most_missed_by_arm = 0;
   for (const SyntheticFrame& f : frames) {
     const SegmentationResult r = seg.segment(f.frame, out);
     const double iou = intersection_over_union(out, f.object);
     worst = std::min(worst, iou);
     max_occluded = std::max(max_occluded, f.occluded_fraction);
+    const std::size_t missed = missed_near(out, f.object, f.robot, 4);
+    most_missed_by_arm = std::max(most_missed_by_arm, missed);
+    EXPECT_LE(missed, 10U) << "frame " << f.frame.sequence
+                           << ": object pixels within 4 px of the arm labelled background";
     EXPECT_NE(r.state, SegmentationState::kLost) << "frame " << f.frame.sequence;
     EXPECT_GE(iou, 0.97) << "frame " << f.frame.sequence << ", arm hides "
                          << 100.0 * f.occluded_fraction << " %";
@@ -179,8 +219,10 @@ TEST(Segmenter, TracksABreathingBalloonBehindTheArmWithIouAbove097) {
               0.005 * static_cast<double>(f.robot.count()))
         << "frame " << f.frame.sequence;
   }
-  std::printf("synthetic sequence: %zu frames, arm hides up to %.0f %%, worst IoU %.4f\n",
-              frames.size(), 100.0 * max_occluded, worst);
+  std::printf(
+      "synthetic sequence: %zu frames, arm hides up to %.0f %%, worst IoU %.4f, at most %zu "
+      "object pixels within 4 px of the arm missed\n",
+      frames.size(), 100.0 * max_occluded, worst, most_missed_by_arm);
   EXPECT_GE(max_occluded, 0.30);
 }
 

@@ -33,6 +33,18 @@ void bind(config::Section& s, RealtimeConfig& c) {
             "out of idle states slower than this to leave [µs]; 0 for a real-time loop (-1: none)");
   s.boolean("enforce_cpu_latency", c.enforce_cpu_latency,
             "fail start-up when the CPU latency request cannot be made");
+  s.integer("phase_us", c.phase_us, {-1, 1000000},
+            "put every tick at a multiple of the period on CLOCK_MONOTONIC plus this offset [µs], "
+            "less than the period, so that periodic work aligned the same way keeps its distance "
+            "(-1: one period after start)");
+}
+
+std::int64_t first_deadline_ns(std::int64_t now_ns, std::int64_t period_ns,
+                               std::int64_t phase_ns) {
+  if (phase_ns < 0) return now_ns + period_ns;
+  std::int64_t t = now_ns - now_ns % period_ns + phase_ns;  // CLOCK_MONOTONIC is never negative
+  while (t <= now_ns) t += period_ns;
+  return t;
 }
 
 namespace {
@@ -60,6 +72,11 @@ std::size_t thread_stack_size() {
 std::string RealtimeLoop::start() {
   if (running()) return "control loop: already running";
   report_ = RealtimeReport{};
+  const std::int64_t period_us = rt::s_to_ns(1.0 / controller_.config().rate_hz) / 1000;
+  if (config_.phase_us >= period_us) {
+    return "control loop: realtime.phase_us = " + std::to_string(config_.phase_us) +
+           " is not less than the period (" + std::to_string(period_us) + " µs)";
+  }
   if (config_.cpu_latency_us >= 0 && cpu_latency_fd_ < 0) {
     // The request lasts as long as the file stays open (Documentation/power/pm_qos_interface).
     const int fd = ::open("/dev/cpu_dma_latency", O_WRONLY | O_CLOEXEC);
@@ -161,7 +178,8 @@ void RealtimeLoop::run(std::atomic<int>* setup) {
   running_.store(true, std::memory_order_release);
   setup->store(1, std::memory_order_release);  // `setup` must not be touched after this
 
-  std::int64_t next = rt::monotonic_ns() + period_ns;
+  std::int64_t next = first_deadline_ns(rt::monotonic_ns(), period_ns,
+                                       config_.phase_us < 0 ? -1 : config_.phase_us * 1000);
   controller_.start(next - period_ns);
   while (!stop_.load(std::memory_order_acquire)) {
     rt::sleep_until_ns(next);

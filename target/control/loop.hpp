@@ -8,7 +8,8 @@
 //              setting cannot be had (libfranka's RealtimeConfig::kEnforce). A tick that starts
 //              a whole period late skips the missed deadlines (counted) instead of bursting.
 //              Optionally it holds a CPU wake-up latency request (PM QoS, /dev/cpu_dma_latency)
-//              while it runs, so that idle CPUs do not sleep deeper than the loop can afford.
+//              while it runs, so that idle CPUs do not sleep deeper than the loop can afford,
+//              and puts its ticks at a fixed phase of CLOCK_MONOTONIC.
 #pragma once
 
 #include <atomic>
@@ -38,7 +39,18 @@ struct RealtimeConfig {
   /// entered. -1: no request.
   std::int64_t cpu_latency_us = -1;
   bool enforce_cpu_latency = false;  ///< fail start-up if the request cannot be made
+  /// Where the ticks fall in the period: 0 ≤ phase < period [µs] puts every deadline at a
+  /// multiple of the period on CLOCK_MONOTONIC plus this offset, so that other periodic work
+  /// aligned the same way (a bus cycle, another real-time loop on the same CPU, cyclictest
+  /// --secaligned) keeps a fixed distance from the tick instead of drifting into it. -1: the
+  /// first deadline is one period after start, wherever that falls.
+  std::int64_t phase_us = -1;
 };
+
+/// The first deadline of a loop started at `now_ns` [ns]: now + period when phase_ns < 0, else
+/// the first instant after `now_ns` at a multiple of the period plus phase_ns (0 ≤ phase < period).
+[[nodiscard]] std::int64_t first_deadline_ns(std::int64_t now_ns, std::int64_t period_ns,
+                                             std::int64_t phase_ns);
 
 void bind(config::Section& section, RealtimeConfig& config);
 

@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "shared/rt/clock.hpp"
+#include "target/control/loop.hpp"
 #include "tools/eval/process.hpp"
 #include "tools/eval/target_loop_latency.hpp"
 #include "tools/report/report.hpp"
@@ -77,6 +78,10 @@ void validate(const LatencyOptions& o) {
   }
   if (o.work_us < 0 || o.work_us * 2 > o.period_us) {
     throw std::invalid_argument("--work-us must be from 0 to half the period");
+  }
+  if (o.phase_us < -1 || o.phase_us >= o.period_us) {
+    throw std::invalid_argument("--phase-us must be -1 (not aligned) or from 0 to the period "
+                                "less 1 µs, got " + std::to_string(o.phase_us));
   }
   if (o.histogram_max_us < 100 || o.histogram_max_us > 1'000'000) {
     throw std::invalid_argument("histogram range must be from 100 µs to 1 s");
@@ -192,7 +197,16 @@ LoopResult run_reference_loop(const LatencyOptions& options) {
     result.notes += std::string("mlockall failed: ") + std::strerror(errno) + "; ";
   }
   const std::int64_t period_ns = options.period_us * 1000;
-  const auto ticks = static_cast<std::size_t>(options.seconds * 1e9 / static_cast<double>(period_ns));
+  // Inside the window when run_latency gives one (cyclictest's run), else from now on.
+  const bool windowed = options.window_end_ns > options.window_start_ns;
+  const std::int64_t start_ns = windowed ? std::max(now_ns(), options.window_start_ns) : now_ns();
+  const std::int64_t first = control::first_deadline_ns(
+      start_ns, period_ns, options.loop_phase_us < 0 ? -1 : options.loop_phase_us * 1000);
+  const std::int64_t end_ns =
+      windowed ? options.window_end_ns
+               : first - period_ns + static_cast<std::int64_t>(options.seconds * 1e9);
+  const auto ticks =
+      end_ns >= first ? static_cast<std::size_t>((end_ns - first) / period_ns) + 1 : 0;
   std::vector<std::int64_t> wake(ticks, 0), compute(ticks, 0);
   std::size_t done = 0;
   std::uint64_t missed = 0;
@@ -219,8 +233,8 @@ LoopResult run_reference_loop(const LatencyOptions& options) {
       (void)stack[0];
     }
     const std::int64_t work_ns = options.work_us * 1000;
-    std::int64_t next = now_ns() + period_ns;
-    for (std::size_t i = 0; i < ticks; ++i) {
+    std::int64_t next = first;
+    for (std::size_t i = 0; i < ticks && next <= end_ns; ++i) {
       const timespec ts = to_timespec(next);
       while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
       }
@@ -320,7 +334,14 @@ LatencyRun run_latency(const LatencyOptions& options) {
   }
   const std::string hist_path = work + "/cyclictest_histogram.txt";
   const std::string ct_log = work + "/cyclictest.log";
+  const bool aligned = options.phase_us >= 0;
+  // Aligned, cyclictest waits for the next full second S of CLOCK_MONOTONIC (two when less than
+  // 0.1 s is left), and measures N s from S + offset, its first deadline one period later (seen
+  // with strace, rt-tests 2.4). It is launched in the first half of a second, so that S is the
+  // next one. Its offset and the loop's phase mirror each other about 0 (LatencyOptions).
   const auto seconds = static_cast<long>(std::ceil(options.seconds));
+  const std::int64_t cyclictest_phase_us =
+      aligned ? (options.period_us - options.phase_us) / 2 : 0;
   std::vector<std::string> argv = {options.cyclictest,
                                    "-q",
                                    "-m",
@@ -331,25 +352,36 @@ LatencyRun run_latency(const LatencyOptions& options) {
                                    "-h" + std::to_string(options.histogram_max_us),
                                    "--histfile=" + hist_path};
   if (options.cpu >= 0) argv.push_back("-a" + std::to_string(options.cpu));
+  if (aligned) {
+    argv.push_back("--secaligned=" + std::to_string(cyclictest_phase_us));
+    if (rt::monotonic_ns() % rt::kNsPerSecond >= rt::kNsPerSecond / 2) {
+      rt::sleep_until_ns((rt::monotonic_ns() / rt::kNsPerSecond + 1) * rt::kNsPerSecond);
+    }
+  }
   ChildProcess ct;
   std::string error;
-  LatencyOptions external = options;
-  external.window_start_ns = rt::monotonic_ns();
-  external.window_end_ns = external.window_start_ns + seconds * rt::kNsPerSecond;
+  LatencyOptions timed = options;
+  const std::int64_t launch_ns = rt::monotonic_ns();
+  timed.window_start_ns =
+      aligned ? (launch_ns / rt::kNsPerSecond + 1) * rt::kNsPerSecond + cyclictest_phase_us * 1000
+              : launch_ns;
+  timed.window_end_ns = timed.window_start_ns + seconds * rt::kNsPerSecond;
+  timed.loop_phase_us =
+      aligned ? (cyclictest_phase_us + options.phase_us) % options.period_us : -1;
   if (!ct.start(argv, ct_log, ct_log, error)) {
     run.cyclictest_problem = error;
   }
   switch (options.loop) {
     case LoopKind::kTarget:
-      run.loop = run_target_loop(options, options.urdf);
+      run.loop = run_target_loop(timed, options.urdf);
       break;
     case LoopKind::kReference:
-      run.loop = run_reference_loop(options);
+      run.loop = run_reference_loop(timed);
       break;
     case LoopKind::kProcesses:
     case LoopKind::kSim:
       if (!options.external_loop) throw std::logic_error("an imp-target loop needs external_loop");
-      run.loop = options.external_loop(external);
+      run.loop = options.external_loop(timed);
       break;
   }
   if (ct.pid() > 0) {
@@ -425,8 +457,11 @@ LatencyRun run_latency(const LatencyOptions& options) {
 std::string format_latency(const LatencyRun& run, const LatencyOptions& options) {
   std::string out;
   char b[512];
-  const std::string where =
+  std::string where =
       options.cpu >= 0 ? "both on CPU " + std::to_string(options.cpu) : std::string("not pinned");
+  where += options.phase_us >= 0
+               ? ", the loop's ticks " + std::to_string(options.phase_us) + " µs after cyclictest's"
+               : ", ticks not aligned";
   std::snprintf(b, sizeof b,
                 "wake-up latency, %.0f s at %lld µs period, SCHED_FIFO priority %d, %s, run at "
                 "the same time\n\n",
@@ -499,6 +534,7 @@ Json latency_json(const LatencyRun& run, const LatencyOptions& options) {
   j.set("period_us", static_cast<double>(options.period_us));
   j.set("priority", options.priority);
   j.set("cpu", options.cpu);
+  j.set("phase_us", static_cast<double>(options.phase_us));
   j.set("loop_label", run.loop.label);
   j.set("loop_wake", stats_json(run.loop.wake));
   j.set("loop_compute", stats_json(run.loop.compute));

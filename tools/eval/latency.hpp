@@ -34,17 +34,26 @@ struct LatencyOptions {
   std::int64_t period_us = 5000;    ///< 5 ms = 200 Hz
   std::int64_t work_us = 20;        ///< reference loop: stand-in compute per tick [µs]
   int cpu = -1;                     ///< pin both to this CPU (-1: no pinning)
+  /// The loop's ticks fall this long after cyclictest's [µs], 0 ≤ phase < period, so that on
+  /// one CPU at one priority neither ever waits for the other to finish. Both are aligned to
+  /// CLOCK_MONOTONIC (cyclictest --secaligned, RealtimeConfig::phase_us) at phases mirror images
+  /// of each other about 0: cyclictest at (period − phase)/2, the loop as far the other side,
+  /// so that both keep the same distances to anything aligned to whole milliseconds (the
+  /// kernel's tick). -1: neither aligned (their distance is whatever the start-up left).
+  std::int64_t phase_us = 2500;
   std::string cyclictest = "cyclictest";
   std::string out_dir;              ///< histograms (CSV, PNG) and results.json; empty: none
   std::int64_t histogram_max_us = 20000;  ///< latencies above are counted as overflows
   /// Runs the loop measured when loop == kProcesses or kSim (while cyclictest runs).
   std::function<struct LoopResult(const LatencyOptions&)> external_loop;
-  /// Set by run_latency for external_loop: cyclictest's run, [start, start + seconds] on
-  /// CLOCK_MONOTONIC [ns]. An external loop runs longer than that (its processes start after
+  /// Set by run_latency for every loop: cyclictest's run on CLOCK_MONOTONIC [ns]. The
+  /// in-process loops tick inside it; an external loop runs longer (its processes start after
   /// cyclictest and stop after it) and counts only its ticks inside, so that both are measured
   /// over the same time: with cyclictest gone the machine is another (docs/latency.md).
   std::int64_t window_start_ns = 0;
   std::int64_t window_end_ns = 0;
+  /// Set by run_latency for every loop: its phase on CLOCK_MONOTONIC [µs] (-1: not aligned).
+  std::int64_t loop_phase_us = -1;
 };
 
 /// Percentiles of a latency distribution [µs].

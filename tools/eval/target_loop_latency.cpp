@@ -90,14 +90,22 @@ LoopResult run_target_loop(const LatencyOptions& options, const std::string& urd
   rt_config.lock_memory = true;
   rt_config.cpu = options.cpu;
   rt_config.cpu_latency_us = 0;  // as a deployment holds it (docs/deployment.md), and cyclictest
+  rt_config.phase_us = options.loop_phase_us;
   control::RealtimeLoop loop(controller, rt_config);
+  // Inside the window when run_latency gives one (cyclictest's run), else from now on.
+  const bool windowed = options.window_end_ns > options.window_start_ns;
+  if (windowed) rt::sleep_until_ns(options.window_start_ns);
   const std::string error = loop.start();
   if (!error.empty()) {
     stop_service.store(true, std::memory_order_release);
     service.join();
     throw std::runtime_error(error);
   }
-  std::this_thread::sleep_for(std::chrono::duration<double>(options.seconds));
+  if (windowed) {
+    rt::sleep_until_ns(options.window_end_ns);
+  } else {
+    std::this_thread::sleep_for(std::chrono::duration<double>(options.seconds));
+  }
   loop.stop();
   stop_service.store(true, std::memory_order_release);
   service.join();

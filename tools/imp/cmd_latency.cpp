@@ -47,6 +47,11 @@ constexpr const char* kHelp =
     "  --cpu C            pin both to CPU C, so that they share the same CPU's load, as a\n"
     "                     board's control thread has its own core (default: the last CPU;\n"
     "                     -1: neither pinned, each where the scheduler puts it)\n"
+    "  --phase-us U       the loop's ticks U µs after cyclictest's, both aligned to\n"
+    "                     CLOCK_MONOTONIC (cyclictest --secaligned; [realtime] phase_us),\n"
+    "                     so that on one CPU at one priority neither waits for the other\n"
+    "                     (default: half the period; -1: neither aligned, their distance\n"
+    "                     left to chance)\n"
     "  --cyclictest PATH  the cyclictest binary (default: cyclictest in PATH)\n"
     "  --out DIR          write latency_histogram.csv/.png, the cyclictest histogram and\n"
     "                     results.json (keys: docs/latency.md) to DIR\n"
@@ -59,6 +64,7 @@ int run_latency(int argc, char** argv) {
   bool json = false;
   bool have_seconds = false;
   bool have_cpu = false;
+  bool have_phase = false;
   ArgReader args(argc, argv, "imp latency");
   while (args.next()) {
     if (args.help()) {
@@ -98,6 +104,9 @@ int run_latency(int argc, char** argv) {
     } else if (args.is("--cpu")) {
       o.cpu = static_cast<int>(args.integer(-1, 1000000000));
       have_cpu = true;
+    } else if (args.is("--phase-us")) {
+      o.phase_us = args.integer(-1, 1000000000);
+      have_phase = true;
     } else if (args.is("--cyclictest")) {
       o.cyclictest = args.value();
     } else if (args.is("--out")) {
@@ -109,6 +118,7 @@ int run_latency(int argc, char** argv) {
     }
   }
   if (!have_seconds) throw std::invalid_argument("--seconds N is required (imp latency --help)");
+  if (!have_phase) o.phase_us = o.period_us / 2;
   const long cpus = ::sysconf(_SC_NPROCESSORS_ONLN);
   if (!have_cpu) o.cpu = cpus > 0 ? static_cast<int>(cpus - 1) : -1;
   if (cpus > 0 && o.cpu >= cpus) {

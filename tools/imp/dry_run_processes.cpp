@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +17,7 @@
 
 #include <Eigen/Geometry>
 
+#include "shared/rt/clock.hpp"
 #include "tools/dryrun/experiment.hpp"
 #include "tools/eval/metrics.hpp"
 #include "tools/eval/paper_tables.hpp"
@@ -338,13 +340,17 @@ eval::LoopResult run_processes_loop(const eval::LatencyOptions& o, const Process
   char rt[512];
   std::snprintf(rt, sizeof rt,
                 "[realtime]\nsched_fifo = true\nenforce_sched_fifo = true\npriority = %d\n"
-                "lock_memory = true\ncpu = %d\ncpu_latency_us = 0\n",
-                o.priority, o.cpu);
+                "lock_memory = true\ncpu = %d\ncpu_latency_us = 0\nphase_us = %lld\n",
+                o.priority, o.cpu, static_cast<long long>(o.loop_phase_us));
   ChainOptions co;
   co.scenario_file = files.scenario_file;
   co.pipeline_file = files.pipeline_file;
   co.out_dir = files.out_dir;
-  co.seconds = o.seconds;
+  // Long enough to cover cyclictest's whole run, which may start up to a second late (aligned).
+  co.seconds = o.window_end_ns > o.window_start_ns
+                   ? std::max(o.seconds, 1e-9 * static_cast<double>(o.window_end_ns -
+                                                                    rt::monotonic_ns()))
+                   : o.seconds;
   co.imp_target = files.imp_target;
   co.target_toml = rt;
   co.with_host = with_host;

@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -691,6 +693,52 @@ TEST(RealtimeLoop, HoldsTheCpuLatencyRequestOnlyWhileItRuns) {
   RealtimeLoop again(*h.controller, enforced);
   EXPECT_EQ(again.start(), "");
   again.stop();
+}
+
+TEST(RealtimeLoop, FirstDeadlineFallsOnTheConfiguredPhase) {
+  constexpr std::int64_t kPeriod = 5'000'000;
+  EXPECT_EQ(first_deadline_ns(12'345'678, kPeriod, -1), 12'345'678 + kPeriod);  // unaligned
+  EXPECT_EQ(first_deadline_ns(12'345'678, kPeriod, 2'500'000), 12'500'000);
+  EXPECT_EQ(first_deadline_ns(12'345'678, kPeriod, 0), 15'000'000);
+  EXPECT_EQ(first_deadline_ns(12'500'000, kPeriod, 2'500'000), 17'500'000);  // strictly after
+  EXPECT_EQ(first_deadline_ns(14'999'999, kPeriod, 0), 15'000'000);
+}
+
+TEST(RealtimeLoop, RefusesAPhaseNotShorterThanThePeriod) {
+  ControllerHarness h;
+  RealtimeConfig rc;
+  rc.phase_us = 5000;  // the harness ticks at 200 Hz
+  RealtimeLoop loop(*h.controller, rc);
+  const std::string error = loop.start();
+  EXPECT_NE(error.find("phase_us"), std::string::npos) << error;
+  EXPECT_FALSE(loop.running());
+}
+
+// Every tick of a phased loop wakes at its phase of the period, plus its wake-up latency: the
+// median over a run stays within 1 ms of the phase asked for, for two phases 2.5 ms apart (an
+// unaligned loop would land anywhere in the 5 ms period).
+TEST(RealtimeLoop, TicksAtTheConfiguredPhaseOfThePeriod) {
+  IMP_SKIP_UNLESS_THREADS_START();
+  constexpr std::int64_t kPeriod = 5'000'000;
+  for (const std::int64_t phase_us : {1000, 3500}) {
+    ControllerHarness h;
+    RealtimeConfig rc;
+    rc.phase_us = phase_us;
+    RealtimeLoop loop(*h.controller, rc);
+    ASSERT_EQ(loop.start(), "");
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    loop.stop();
+    std::vector<std::int64_t> offsets;
+    Telemetry t;
+    while (h.controller->pop_telemetry(t)) {
+      offsets.push_back(((t.now_ns - phase_us * 1000) % kPeriod + kPeriod) % kPeriod);
+    }
+    ASSERT_GE(offsets.size(), 20u) << "phase " << phase_us << " µs";
+    const auto middle = offsets.begin() + static_cast<std::ptrdiff_t>(offsets.size() / 2);
+    std::nth_element(offsets.begin(), middle, offsets.end());
+    EXPECT_LT(*middle, 1'000'000) << "phase " << phase_us << " µs: median tick " << *middle
+                                  << " ns after it";
+  }
 }
 
 }  // namespace

@@ -64,6 +64,11 @@ TEST(Latency, RejectsOptionsOutOfRange) {
   o.priority = 80;
   o.work_us = 4000;
   EXPECT_THROW((void)run_latency(o), std::invalid_argument);
+  o.work_us = 20;
+  o.phase_us = o.period_us;  // the phase must fall inside the period
+  EXPECT_THROW((void)run_latency(o), std::invalid_argument);
+  o.phase_us = -2;
+  EXPECT_THROW((void)run_latency(o), std::invalid_argument);
 }
 
 TEST(Latency, PrivilegeRefusalSaysHowToGrant) {

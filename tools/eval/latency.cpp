@@ -64,7 +64,9 @@ std::string grant_howto(int priority) {
   return buf;
 }
 
-void validate(const LatencyOptions& o) {
+}  // namespace
+
+void validate_latency_options(const LatencyOptions& o) {
   if (!(o.seconds >= 1.0 && o.seconds <= 3600.0)) {
     throw std::invalid_argument("--seconds must be from 1 to 3600, got " +
                                 std::to_string(o.seconds));
@@ -87,6 +89,8 @@ void validate(const LatencyOptions& o) {
     throw std::invalid_argument("histogram range must be from 100 µs to 1 s");
   }
 }
+
+namespace {
 
 std::string fmt_us(double v) {
   char b[32];
@@ -189,7 +193,7 @@ std::string check_realtime_privileges(int priority) {
 }
 
 LoopResult run_reference_loop(const LatencyOptions& options) {
-  validate(options);
+  validate_latency_options(options);
   LoopResult result;
   result.label = "reference loop (the target's tick discipline, stand-in compute of " +
                  std::to_string(options.work_us) + " µs)";
@@ -310,7 +314,7 @@ LatencyStats parse_cyclictest_histogram(const std::string& text) {
 }
 
 LatencyRun run_latency(const LatencyOptions& options) {
-  validate(options);
+  validate_latency_options(options);
   if (const std::string why = check_realtime_privileges(options.priority); !why.empty()) {
     throw std::runtime_error(why);
   }

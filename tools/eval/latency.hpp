@@ -73,6 +73,10 @@ struct LatencyStats {
 [[nodiscard]] LatencyStats stats_from_samples_ns(std::vector<std::int64_t> samples_ns,
                                                  std::int64_t histogram_max_us);
 
+/// Throws std::invalid_argument naming the option when one is out of range (run_latency and
+/// run_reference_loop call it too).
+void validate_latency_options(const LatencyOptions& options);
+
 /// Can this process run a SCHED_FIFO thread at `priority`? Empty string when yes, else why
 /// not and how to grant it.
 [[nodiscard]] std::string check_realtime_privileges(int priority);

@@ -133,6 +133,7 @@ int run_latency(int argc, char** argv) {
       return run_processes_loop(lo, files);
     };
   }
+  eval::validate_latency_options(o);
   if (!json) {
     std::fprintf(stderr, "imp latency: measuring for %.0f s (loop and cyclictest together)...\n",
                  o.seconds);

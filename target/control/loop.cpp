@@ -178,8 +178,7 @@ void RealtimeLoop::run(std::atomic<int>* setup) {
   running_.store(true, std::memory_order_release);
   setup->store(1, std::memory_order_release);  // `setup` must not be touched after this
 
-  std::int64_t next = first_deadline_ns(rt::monotonic_ns(), period_ns,
-                                       config_.phase_us < 0 ? -1 : config_.phase_us * 1000);
+  std::int64_t next = first_deadline_ns(rt::monotonic_ns(), period_ns, config_.phase_us * 1000);
   controller_.start(next - period_ns);
   while (!stop_.load(std::memory_order_acquire)) {
     rt::sleep_until_ns(next);

@@ -47,8 +47,9 @@ struct RealtimeConfig {
   std::int64_t phase_us = -1;
 };
 
-/// The first deadline of a loop started at `now_ns` [ns]: now + period when phase_ns < 0, else
-/// the first instant after `now_ns` at a multiple of the period plus phase_ns (0 ≤ phase < period).
+/// The first deadline of a loop started at `now_ns` [ns]: now + period when phase_ns < 0 (so
+/// RealtimeConfig::phase_us × 1000 can be passed as it is), else the first instant after
+/// `now_ns` at a multiple of the period plus phase_ns (0 ≤ phase < period).
 [[nodiscard]] std::int64_t first_deadline_ns(std::int64_t now_ns, std::int64_t period_ns,
                                              std::int64_t phase_ns);
 

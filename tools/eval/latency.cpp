@@ -204,8 +204,8 @@ LoopResult run_reference_loop(const LatencyOptions& options) {
   // Inside the window when run_latency gives one (cyclictest's run), else from now on.
   const bool windowed = options.window_end_ns > options.window_start_ns;
   const std::int64_t start_ns = windowed ? std::max(now_ns(), options.window_start_ns) : now_ns();
-  const std::int64_t first = control::first_deadline_ns(
-      start_ns, period_ns, options.loop_phase_us < 0 ? -1 : options.loop_phase_us * 1000);
+  const std::int64_t first =
+      control::first_deadline_ns(start_ns, period_ns, options.loop_phase_us * 1000);
   const std::int64_t end_ns =
       windowed ? options.window_end_ns
                : first - period_ns + static_cast<std::int64_t>(options.seconds * 1e9);

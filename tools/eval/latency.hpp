@@ -40,6 +40,7 @@ struct LatencyOptions {
   /// of each other about 0: cyclictest at (period − phase)/2, the loop as far the other side,
   /// so that both keep the same distances to anything aligned to whole milliseconds (the
   /// kernel's tick). -1: neither aligned (their distance is whatever the start-up left).
+  /// `imp latency` defaults it to default_phase_us().
   std::int64_t phase_us = 2500;
   std::string cyclictest = "cyclictest";
   std::string out_dir;              ///< histograms (CSV, PNG) and results.json; empty: none
@@ -72,6 +73,17 @@ struct LatencyStats {
 /// filled too, up to `histogram_max_us`).
 [[nodiscard]] LatencyStats stats_from_samples_ns(std::vector<std::int64_t> samples_ns,
                                                  std::int64_t histogram_max_us);
+
+/// The distance between the loop's ticks and cyclictest's [µs] that treats both alike beside a
+/// camera of `camera_rate_hz` (0: no camera): the largest multiple of the greatest common
+/// divisor of the period and the frame period not above half the period. A loop's ticks fall
+/// on the camera's frame cycle only at multiples of that divisor (1667 µs for 200 Hz beside
+/// 30 Hz: 20 phases per 100 ms), so two loops that far apart meet every phase of the cycle
+/// equally often, and a load that follows the frames (rendering, the frames' transport, the
+/// host's receive) weighs on both alike, wherever a run's start put it. Half the period
+/// without a camera, or when no such multiple exists (a frame period that is a whole number
+/// of loop periods).
+[[nodiscard]] std::int64_t default_phase_us(std::int64_t period_us, double camera_rate_hz);
 
 /// Throws std::invalid_argument naming the option when one is out of range (run_latency and
 /// run_reference_loop call it too).

@@ -10,6 +10,7 @@
 #include "tools/eval/latency.hpp"
 #include "tools/imp/command.hpp"
 #include "tools/imp/dry_run_processes.hpp"
+#include "tools/sim/scenario.hpp"
 
 namespace imp::cli {
 namespace {
@@ -49,9 +50,12 @@ constexpr const char* kHelp =
     "                     -1: neither pinned, each where the scheduler puts it)\n"
     "  --phase-us U       the loop's ticks U µs after cyclictest's, both aligned to\n"
     "                     CLOCK_MONOTONIC (cyclictest --secaligned; [realtime] phase_us),\n"
-    "                     so that on one CPU at one priority neither waits for the other\n"
-    "                     (default: half the period; -1: neither aligned, their distance\n"
-    "                     left to chance)\n"
+    "                     so that on one CPU at one priority neither waits for the other.\n"
+    "                     Default: half the period; with processes and sim, the largest\n"
+    "                     multiple of gcd(period, camera frame period) not above it (1667\n"
+    "                     at 200 Hz beside 30 Hz), so that both meet every phase of the\n"
+    "                     camera's frame cycle equally often. -1: neither aligned, their\n"
+    "                     distance left to chance\n"
     "  --cyclictest PATH  the cyclictest binary (default: cyclictest in PATH)\n"
     "  --out DIR          write latency_histogram.csv/.png, the cyclictest histogram and\n"
     "                     results.json (keys: docs/latency.md) to DIR\n"
@@ -118,7 +122,6 @@ int run_latency(int argc, char** argv) {
     }
   }
   if (!have_seconds) throw std::invalid_argument("--seconds N is required (imp latency --help)");
-  if (!have_phase) o.phase_us = o.period_us / 2;
   const long cpus = ::sysconf(_SC_NPROCESSORS_ONLN);
   if (!have_cpu) o.cpu = cpus > 0 ? static_cast<int>(cpus - 1) : -1;
   if (cpus > 0 && o.cpu >= cpus) {
@@ -132,6 +135,13 @@ int run_latency(int argc, char** argv) {
     o.external_loop = [&files](const eval::LatencyOptions& lo) {
       return run_processes_loop(lo, files);
     };
+  }
+  if (!have_phase) {
+    // Beside the simulator's camera, a distance at which both meet its frames alike.
+    const double camera_hz = o.external_loop
+                                 ? sim::load_scenario(files.scenario_file).camera.rate_hz
+                                 : 0.0;
+    o.phase_us = eval::default_phase_us(o.period_us, camera_hz);
   }
   eval::validate_latency_options(o);
   if (!json) {

@@ -3,6 +3,7 @@
 
   wakeup_trace.py record --out TRACE [--cpus LIST] [--buffer-kb N] -- COMMAND [ARGS...]
   wakeup_trace.py analyse --trace TRACE [--telemetry CSV] [--period-us P] [--min-wakes N]
+  wakeup_trace.py frames --telemetry CSV [--slot-ms S] [--quantile Q]
 
 record (root): turns on the scheduler and system-call events of tracefs on the CPUs LIST
 (default: all) with the CLOCK_MONOTONIC trace clock, runs COMMAND, writes the trace to TRACE
@@ -23,6 +24,14 @@ imp-target, each tick from its own deadline: deadline -> timer waking, -> switch
 syscall exit -> the loop's clock read, so the measured wake-up latency is split exactly.
 With --period-us (5000 for 200 Hz) every loop, cyclictest too, gets the delays from its earliest
 phase in the period, its deadline up to the run's smallest delay (a few µs).
+
+frames (no trace needed): imp-target's ticks of a three-process run (imp latency --loop
+processes, imp dry-run --processes) by the time from the latest camera capture to the tick's
+deadline, in slots of S ms (default 5/3: at 200 Hz beside a 30 Hz camera a tick can fall only
+at multiples of it in the frame cycle), with how many of each slot's ticks are among the run's
+slowest (wake-up latency at or above its Q quantile, default 0.99). A load that follows the
+frames (rendering, transport) shows as slots holding more than their share of slow ticks.
+Captures are the telemetry's own: t_ns - snapshot_age_ns at each new snapshot_sequence.
 
 Exit status: 0 done, 2 bad arguments or unreadable input (the message says which).
 """
@@ -319,6 +328,78 @@ def analyse(a):
     return 0
 
 
+def read_frame_telemetry(path):
+    """(deadline_ns, wake_ns) of every tick with a measured wake-up, and the capture instants
+    [ns] of the snapshots it used, in order."""
+    ticks, captures, last = [], [], 0
+    need = ("t_ns", "wake_latency_ns", "snapshot_sequence", "snapshot_age_ns")
+    try:
+        with open(path, newline="") as f:
+            reader = csv.DictReader(f)
+            missing = [c for c in need if c not in (reader.fieldnames or [])]
+            if missing:
+                fail("%s: no column %s (is it imp-target's --telemetry CSV?)"
+                     % (path, ", ".join(missing)))
+            for row in reader:
+                try:
+                    t, wake = int(row["t_ns"]), int(row["wake_latency_ns"])
+                    seq, age = int(row["snapshot_sequence"]), int(row["snapshot_age_ns"])
+                except (TypeError, ValueError):
+                    fail("%s: a row without integer %s" % (path, ", ".join(need)))
+                if wake >= 0:
+                    ticks.append((t - wake, wake))
+                if seq != 0 and seq != last and age >= 0:
+                    captures.append(t - age)
+                last = seq
+    except OSError as e:
+        fail("cannot read %s: %s" % (path, e.strerror))
+    if not ticks:
+        fail("%s holds no ticks with a wake-up latency" % path)
+    if len(captures) < 2:
+        fail("%s holds fewer than two snapshots: no camera captures to measure from (a run "
+             "without imp host, such as --loop sim, has none)" % path)
+    return ticks, sorted(captures)
+
+
+def frames(a):
+    ticks, captures = read_frame_telemetry(a.telemetry)
+    gaps = sorted(b - c for c, b in zip(captures, captures[1:]))
+    frame_ns = gaps[len(gaps) // 2]
+    slot_ns = a.slot_ms * 1e6
+    threshold = percentile([w for _, w in ticks], a.quantile)
+    nslots = max(1, int(-(-frame_ns // slot_ns)))
+    counts, slow = [0] * nslots, [0] * nslots
+    skipped = 0
+    for deadline, wake in ticks:
+        i = bisect.bisect_right(captures, deadline) - 1
+        since = deadline - captures[i] if i >= 0 else -1
+        # Before the first capture, or after a frame that never reached the target: no slot.
+        if since < 0 or since >= frame_ns * 1.5:
+            skipped += 1
+            continue
+        k = min(nslots - 1, int(since // slot_ns))
+        counts[k] += 1
+        if wake >= threshold:
+            slow[k] += 1
+    used, total_slow = sum(counts), sum(slow)
+    print("imp-target ticks by the time from the latest camera capture to their deadline")
+    print("  %d ticks in slots of %.3f ms (%d without a capture in the last 1.5 frame periods "
+          "not counted); frame period %.2f ms (median capture interval); slow: wake-up at or "
+          "above the %g quantile, %.1f µs" % (used, a.slot_ms, skipped, frame_ns * 1e-6,
+                                             a.quantile, threshold * 1e-3))
+    print("  %-22s %8s %8s %9s" % ("[ms after capture]", "ticks", "slow", "slow/tick"))
+    for k in range(nslots):
+        print("  %-22s %8d %8d %8.1f %%" % ("%.2f-%.2f" % (k * a.slot_ms, (k + 1) * a.slot_ms),
+                                            counts[k], slow[k],
+                                            100.0 * slow[k] / counts[k] if counts[k] else 0.0))
+    if total_slow:
+        k = max(range(nslots), key=lambda j: slow[j])
+        print("the slowest ticks: %.0f %% of them in %.2f-%.2f ms after capture, which holds "
+              "%.0f %% of the ticks" % (100.0 * slow[k] / total_slow, k * a.slot_ms,
+                                      (k + 1) * a.slot_ms, 100.0 * counts[k] / used))
+    return 0
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -340,7 +421,21 @@ def main():
                         "in the period (its deadline plus the run's smallest delay)")
     n.add_argument("--nr", type=int, default=NR_CLOCK_NANOSLEEP,
                    help="clock_nanosleep's system call number (x86-64 230, aarch64 115)")
+    fr = sub.add_parser("frames", help="imp-target's slow ticks by time since the camera "
+                                       "capture (telemetry only)")
+    fr.add_argument("--telemetry", required=True, help="imp-target's telemetry CSV")
+    fr.add_argument("--slot-ms", type=float, default=5.0 / 3.0,
+                    help="slot width [ms] (default 5/3: gcd of 5 ms and 33.3 ms)")
+    fr.add_argument("--quantile", type=float, default=0.99,
+                    help="ticks at or above this quantile of the wake-up latency are slow "
+                         "(default 0.99)")
     a = ap.parse_args()
+    if a.what == "frames":
+        if not a.slot_ms > 0:
+            fail("--slot-ms must be positive")
+        if not 0 < a.quantile < 1:
+            fail("--quantile must lie between 0 and 1")
+        return frames(a)
     if a.what == "record":
         if a.command and a.command[0] == "--":
             a.command = a.command[1:]

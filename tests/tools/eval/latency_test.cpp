@@ -4,6 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
 #include "tools/eval/process.hpp"
 #include "tools/eval/target_loop_latency.hpp"
 
@@ -69,6 +73,61 @@ TEST(Latency, RejectsOptionsOutOfRange) {
   EXPECT_THROW((void)run_latency(o), std::invalid_argument);
   o.phase_us = -2;
   EXPECT_THROW((void)run_latency(o), std::invalid_argument);
+}
+
+// Where a loop at `phase_us` ticks in the camera's frame cycle over one whole joint cycle of
+// loop and camera [µs].
+std::vector<double> phases_in_frame_cycle(double phase_us, double period_us, double rate_hz,
+                                          int ticks) {
+  const double frame_us = 1e6 / rate_hz;
+  std::vector<double> out;
+  for (int k = 0; k < ticks; ++k) {
+    out.push_back(std::fmod(phase_us + k * period_us, frame_us));
+  }
+  return out;
+}
+
+// The farthest any phase of `a` lies from the nearest of `b`, around the frame cycle [µs].
+double farthest_apart(const std::vector<double>& a, const std::vector<double>& b,
+                      double frame_us) {
+  double worst = 0;
+  for (const double x : a) {
+    double nearest = frame_us;
+    for (const double y : b) {
+      const double d = std::abs(x - y);
+      nearest = std::min({nearest, d, frame_us - d});
+    }
+    worst = std::max(worst, nearest);
+  }
+  return worst;
+}
+
+TEST(Latency, DefaultPhaseMeetsTheCameraCycleAtTheSamePhasesAsCyclictest) {
+  EXPECT_EQ(default_phase_us(5000, 30.0), 1667);  // 5/3 ms: 20 phases per 100 ms
+  EXPECT_EQ(default_phase_us(5000, 29.0), 2414);  // 14 × 5/29 ms
+  EXPECT_EQ(default_phase_us(5000, 1000.0), 2000);  // frames every 1 ms: whole milliseconds
+  EXPECT_EQ(default_phase_us(5000, 0.0), 2500);   // no camera: half the period
+  EXPECT_EQ(default_phase_us(5000, 25.0), 2500);  // 40 ms = 8 periods: no fair distance
+  // The property itself: cyclictest at (T − U)/2 and the loop at (T + U)/2 meet the frame cycle
+  // at the same phases over a joint cycle (to the µs the distance is rounded to); half the
+  // period apart they do not.
+  struct Case {
+    double rate_hz;
+    int ticks;  // loop periods in one joint cycle of loop and camera
+  };
+  for (const Case c : {Case{30.0, 20}, Case{29.0, 200}, Case{60.0, 20}, Case{15.0, 40}}) {
+    SCOPED_TRACE(c.rate_hz);
+    const auto u = static_cast<double>(default_phase_us(5000, c.rate_hz));
+    const auto cyclictest = phases_in_frame_cycle((5000 - u) / 2, 5000, c.rate_hz, c.ticks);
+    const auto loop = phases_in_frame_cycle((5000 + u) / 2, 5000, c.rate_hz, c.ticks);
+    const double frame_us = 1e6 / c.rate_hz;
+    EXPECT_LT(farthest_apart(cyclictest, loop, frame_us), 1.0);
+    EXPECT_LT(farthest_apart(loop, cyclictest, frame_us), 1.0);
+    const auto half = phases_in_frame_cycle(3750, 5000, c.rate_hz, c.ticks);
+    EXPECT_GT(farthest_apart(phases_in_frame_cycle(1250, 5000, c.rate_hz, c.ticks), half,
+                             frame_us),
+              40.0);
+  }
 }
 
 TEST(Latency, PrivilegeRefusalSaysHowToGrant) {

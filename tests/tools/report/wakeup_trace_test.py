@@ -5,6 +5,8 @@ Two SCHED_FIFO loops at 5 ms (a "cyclictest" and an "imp-target") wake 400 times
 step of a wake-up has a fixed delay except a few slow ones, so each printed percentile is known.
 Bad input must end with exit status 2 and a message, never a traceback.
 """
+import bisect
+import math
 import os
 import subprocess
 import sys
@@ -141,6 +143,58 @@ class WakeupTrace(unittest.TestCase):
         ]
         for args, message in cases:
             rc, _, err = run("analyse", *args)
+            self.assertEqual(rc, 2, args)
+            self.assertIn(message, err)
+            self.assertNotIn("Traceback", err)
+
+    def frame_telemetry(self, name):
+        """imp-target's ticks at 200 Hz beside a 30 Hz camera whose captures fall on whole
+        milliseconds (as the simulator's do): 10 µs late, but 50 µs for a deadline 5.0-6.67 ms
+        after the latest capture. Returns the path and the number of slow ticks."""
+        captures = [math.ceil(j * 1e9 / 30 / 1e6) * 1_000_000 for j in range(300)]
+        rows, slow = [], 0
+        for k in range(1, 1800):
+            deadline = 1_250_000 + k * 5_000_000
+            j = bisect.bisect_right(captures, deadline) - 1
+            since = deadline - captures[j]
+            wake = 50_000 if 5_000_000 <= since < 5_000_000 * 4 / 3 else 10_000
+            slow += wake == 50_000
+            t = deadline + wake
+            rows.append("%d,TRACKING,%d,%d,%d\n" % (t, wake, j + 1, t - captures[j]))
+        path = self.write(name, "t_ns,mode,wake_latency_ns,snapshot_sequence,"
+                                "snapshot_age_ns\n" + "".join(rows))
+        return path, slow
+
+    def test_frames_finds_the_slot_after_capture_that_holds_the_slow_ticks(self):
+        path, slow = self.frame_telemetry("frames.csv")
+        self.assertGreater(slow, 0)
+        rc, out, err = run("frames", "--telemetry", path)
+        self.assertEqual(rc, 0, err)
+        rows = {}
+        for l in out.splitlines():
+            parts = l.split()
+            if l.startswith("  ") and "-" in parts[0] and parts[0][0].isdigit():
+                rows[parts[0]] = (int(parts[1]), int(parts[2]))
+        self.assertEqual(len(rows), 20, out)  # 33 ms (the median interval) in 5/3 ms slots
+        self.assertEqual(rows["5.00-6.67"][1], slow, out)
+        self.assertEqual(sum(s for _, s in rows.values()), slow, out)
+        self.assertEqual(sum(n for n, _ in rows.values()), 1799, out)
+        self.assertIn("100 % of them in 5.00-6.67 ms after capture", out)
+
+    def test_frames_refuses_bad_input_with_a_message(self):
+        no_snapshots = self.write("nosnap.csv", "t_ns,wake_latency_ns,snapshot_sequence,"
+                                                "snapshot_age_ns\n1000,10,0,-1\n2000,10,0,-1\n")
+        cases = [
+            (["--telemetry", os.path.join(self.dir, "missing.csv")], "cannot read"),
+            (["--telemetry", self.tele], "no column snapshot_sequence"),
+            (["--telemetry", no_snapshots], "fewer than two snapshots"),
+            (["--telemetry", self.write("badrow.csv", "t_ns,wake_latency_ns,snapshot_sequence,"
+                                                      "snapshot_age_ns\n1,x,1,1\n")], "integer"),
+            (["--telemetry", no_snapshots, "--slot-ms", "0"], "--slot-ms"),
+            (["--telemetry", no_snapshots, "--quantile", "1"], "--quantile"),
+        ]
+        for args, message in cases:
+            rc, _, err = run("frames", *args)
             self.assertEqual(rc, 2, args)
             self.assertIn(message, err)
             self.assertNotIn("Traceback", err)

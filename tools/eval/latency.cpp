@@ -93,30 +93,19 @@ void validate_latency_options(const LatencyOptions& o) {
 std::int64_t default_phase_us(std::int64_t period_us, double camera_rate_hz) {
   const std::int64_t half = period_us / 2;
   if (!(camera_rate_hz > 0.0) || !std::isfinite(camera_rate_hz) || period_us <= 0) return half;
-  // period / frame period = p / q in lowest terms (continued fraction; denominators up to a
-  // million, beyond which every separation is as good): the divisor is period / p.
+  // period / frame period = p / q in lowest terms, the smallest q that fits (up to a million,
+  // beyond which every separation is as good); the divisor is then period / p.
   const double x = 1e-6 * static_cast<double>(period_us) * camera_rate_hz;
-  double r = x;
-  long long h_prev = 0, h = 1, k_prev = 1, k = 0;  // convergents h/k, from h₋₂/k₋₂, h₋₁/k₋₁
-  for (int i = 0; i < 40; ++i) {
-    const double a = std::floor(r);
-    const long long h_next = static_cast<long long>(a) * h + h_prev;
-    const long long k_next = static_cast<long long>(a) * k + k_prev;
-    if (k_next > 1'000'000) break;
-    h_prev = h;
-    h = h_next;
-    k_prev = k;
-    k = k_next;
-    if (std::abs(x - static_cast<double>(h) / static_cast<double>(k)) <= 1e-9 * std::max(1.0, x) ||
-        r - a < 1e-12) {
-      break;
-    }
-    r = 1.0 / (r - a);
+  const double tolerance = 1e-9 * std::max(1.0, x);
+  for (int q = 1; q <= 1'000'000; ++q) {
+    const double p = std::round(x * q);
+    if (std::abs(x * q - p) > tolerance * q) continue;
+    if (p < 2.0) return half;  // p = 1: the divisor is the period itself, no separation is fair
+    const double divisor_us = static_cast<double>(period_us) / p;
+    const double multiple = std::floor(static_cast<double>(half) / divisor_us + 1e-9);
+    return multiple >= 1.0 ? std::llround(multiple * divisor_us) : half;
   }
-  if (h < 2) return half;  // p = 1: the divisor is the period itself, no separation is fair
-  const double divisor_us = static_cast<double>(period_us) / static_cast<double>(h);
-  const double multiple = std::floor(static_cast<double>(half) / divisor_us + 1e-9);
-  return multiple >= 1.0 ? std::llround(multiple * divisor_us) : half;
+  return half;
 }
 
 namespace {

@@ -225,17 +225,26 @@ def parse(path, nr_sleep):
     return threads
 
 
-def read_telemetry(path):
-    ticks = []
+def telemetry_rows(path, columns):
+    """Each row of imp-target's telemetry CSV as a tuple of the integer columns named."""
     try:
         with open(path, newline="") as f:
-            for row in csv.DictReader(f):
+            reader = csv.DictReader(f)
+            missing = [c for c in columns if c not in (reader.fieldnames or [])]
+            if missing:
+                fail("%s: no column %s (is it imp-target's --telemetry CSV?)"
+                     % (path, ", ".join(missing)))
+            for row in reader:
                 try:
-                    ticks.append((int(row["t_ns"]), int(row["wake_latency_ns"])))
-                except (KeyError, ValueError):
-                    fail("%s: a row without integer t_ns and wake_latency_ns" % path)
+                    yield tuple(int(row[c]) for c in columns)
+                except (TypeError, ValueError):
+                    fail("%s: a row without integer %s" % (path, ", ".join(columns)))
     except OSError as e:
         fail("cannot read %s: %s" % (path, e.strerror))
+
+
+def read_telemetry(path):
+    ticks = list(telemetry_rows(path, ("t_ns", "wake_latency_ns")))
     if not ticks:
         fail("%s holds no ticks" % path)
     return ticks
@@ -332,27 +341,13 @@ def read_frame_telemetry(path):
     """(deadline_ns, wake_ns) of every tick with a measured wake-up, and the capture instants
     [ns] of the snapshots it used, in order."""
     ticks, captures, last = [], [], 0
-    need = ("t_ns", "wake_latency_ns", "snapshot_sequence", "snapshot_age_ns")
-    try:
-        with open(path, newline="") as f:
-            reader = csv.DictReader(f)
-            missing = [c for c in need if c not in (reader.fieldnames or [])]
-            if missing:
-                fail("%s: no column %s (is it imp-target's --telemetry CSV?)"
-                     % (path, ", ".join(missing)))
-            for row in reader:
-                try:
-                    t, wake = int(row["t_ns"]), int(row["wake_latency_ns"])
-                    seq, age = int(row["snapshot_sequence"]), int(row["snapshot_age_ns"])
-                except (TypeError, ValueError):
-                    fail("%s: a row without integer %s" % (path, ", ".join(need)))
-                if wake >= 0:
-                    ticks.append((t - wake, wake))
-                if seq != 0 and seq != last and age >= 0:
-                    captures.append(t - age)
-                last = seq
-    except OSError as e:
-        fail("cannot read %s: %s" % (path, e.strerror))
+    columns = ("t_ns", "wake_latency_ns", "snapshot_sequence", "snapshot_age_ns")
+    for t, wake, seq, age in telemetry_rows(path, columns):
+        if wake >= 0:
+            ticks.append((t - wake, wake))
+        if seq != 0 and seq != last and age >= 0:
+            captures.append(t - age)
+        last = seq
     if not ticks:
         fail("%s holds no ticks with a wake-up latency" % path)
     if len(captures) < 2:
